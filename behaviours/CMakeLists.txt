@@ -15,6 +15,8 @@ add_library(robocoop_behaviours
   src/actuation/wheel_loop.cpp
   src/localisation/algebraic_differentiator.cpp
   src/localisation/mono_landmark.cpp
+  src/localisation/landmark_seek.cpp
+  src/localisation/ekf_bearing.cpp
   src/communication/neighbour_table.cpp
   src/strategy/strategy_functions.cpp
   src/geometry/shapes.cpp

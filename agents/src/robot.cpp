@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 #include <utility>
 
 #include "robocoop/behaviours/actuation/differential_drive.hpp"
@@ -24,6 +26,8 @@ constexpr double kMaxExtrapolation = 1.0;
 constexpr double kNeighbourMatch = 0.15;
 // A follower's pursuit this close to its slot hands over to tracking the slot itself (m).
 constexpr double kSlotCapture = 0.05;
+// Odometry below this (m/s and rad/s) is a robot at rest.
+constexpr double kAtRest = 0.01;
 
 bool finite(const Twist& u) {
   return std::isfinite(u.v) && std::isfinite(u.w);
@@ -41,6 +45,13 @@ Twist over_period(const Twist& before, const Twist& now) {
   return {0.5 * (now.v + before.v), 0.5 * (now.w + before.w)};
 }
 
+// The bearing of landmark `index` this period; not a number when it was not measured.
+double bearing_of(const environment::Measurements& m, std::uint32_t index) {
+  for (const environment::BearingReading& b : m.bearings)
+    if (b.landmark == index) return b.alpha;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace
 
 Robot::Robot(std::uint32_t index, const RobotConfig& config, const RobotTask& task,
@@ -55,7 +66,12 @@ Robot::Robot(std::uint32_t index, const RobotConfig& config, const RobotTask& ta
       energy_(config.energy),
       battery_(config.battery) {
   // Followers hold their slot with the reactive pursuit, whatever the planner.
-  if (config.planner == PlannerMethod::flatness && !task.follower()) navigator_.emplace(config, timing);
+  if (config.planner == PlannerMethod::flatness && !task.follower())
+    navigator_.emplace(config, timing);
+  if (config.localisation == LocalisationMethod::mono_landmark) {
+    mono_.emplace(config.landmark.position, config.landmark.mono);
+    seek_.emplace(config.landmark.seek);
+  }
 }
 
 const behaviours::Section& Robot::executing_section() const {
@@ -67,8 +83,7 @@ void Robot::control(environment::RobotIO& io) {
   const environment::Measurements& m = io.read();
   const double now = m.time;
   if (!localise(m)) {
-    // Without a pose estimate no block can act safely: brake within the limits.
-    telemetry_.command = actuate(Twist{});
+    telemetry_.command = actuate(unlocalised(m));
     io.write(telemetry_.command);
     return;
   }
@@ -131,6 +146,28 @@ bool Robot::localise(const environment::Measurements& m) {
       telemetry_.has_estimate = dead_reckoning_.has_value();
       if (dead_reckoning_) telemetry_.estimate = *dead_reckoning_;
       break;
+    case LocalisationMethod::mono_landmark:
+      return localise_on_landmark(m);
+    case LocalisationMethod::ekf_bearing: {
+      // The EKF baseline, from the true start like dead reckoning, with the same sensors as
+      // mono-landmark; its odometry input is the mean of the period's two readings.
+      if (!ekf_ && task_.start)
+        ekf_.emplace(config_.landmark.position, *task_.start, config_.landmark.ekf);
+      if (!ekf_) break;
+      constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+      behaviours::LandmarkSighting s{nan, nan, m.compass.value_or(nan),
+                                     bearing_of(m, config_.landmark.landmark)};
+      if (const std::optional<Twist> now = odometry_of(m)) {
+        const Twist mean = over_period(last_odometry_.value_or(*now), *now);
+        s.u = mean.v;
+        s.omega = mean.w;
+        last_odometry_ = now;
+      }
+      ekf_->step(s);
+      telemetry_.has_estimate = true;
+      telemetry_.estimate = ekf_->estimate();
+      break;
+    }
     case LocalisationMethod::ground_truth:
       // A pose that is not finite is no estimate at all: the robot then brakes.
       telemetry_.has_estimate = m.ground_truth && std::isfinite(m.ground_truth->x) &&
@@ -140,6 +177,49 @@ bool Robot::localise(const environment::Measurements& m) {
       break;
   }
   return telemetry_.has_estimate;
+}
+
+bool Robot::localise_on_landmark(const environment::Measurements& m) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  // A measurement that did not arrive is not a number: the localiser treats the period as
+  // singular, holding its estimate.
+  behaviours::LandmarkSighting s{nan, nan, m.compass.value_or(nan),
+                                 bearing_of(m, config_.landmark.landmark)};
+  if (const std::optional<Twist> u = odometry_of(m)) {
+    s.u = u->v;
+    s.omega = u->w;
+  }
+  const behaviours::MonoLandmarkStep step = mono_->step(s);
+  if (step.became_singular && step.estimate)
+    events_.push_back({m.time, "localisation_singular", -1,
+                       "u sin(alpha) ~ 0 (stopped, or moving along the line of sight): the "
+                       "estimate is held and propagated with odometry"});
+  telemetry_.has_estimate = step.estimate.has_value();
+  if (step.estimate) telemetry_.estimate = *step.estimate;
+  // The blocks act on the estimate only once it has settled and the robot has then come to
+  // rest (a planner starts from rest, not from the seeking circle); from then on it is there.
+  if (!settled_ && telemetry_.has_estimate &&
+      mono_->position_std() <= config_.landmark.settle_std) {
+    events_.push_back({m.time, "localisation_settled", -1,
+                       "position std " + std::to_string(mono_->position_std()) + " m"});
+    settled_ = true;
+  }
+  if (settled_ && !ready_) {
+    const std::optional<Twist> u = odometry_of(m);
+    ready_ = u && std::abs(u->v) <= kAtRest && std::abs(u->w) <= kAtRest;
+  }
+  return ready_;
+}
+
+Twist Robot::unlocalised(const environment::Measurements& m) {
+  // Without a pose estimate no block can act safely: brake within the limits, unless moving
+  // is how the estimate comes (Theorem 1 needs u sin(alpha) != 0).
+  if (!seek_ || settled_) return Twist{};
+  const environment::RangeScan& scan = m.scan;
+  const bool blocked = behaviours::blocked_ahead(scan.ranges, scan.angle_min, scan.angle_increment,
+                                                 config_.radius + config_.landmark.seek.clearance,
+                                                 config_.landmark.seek.ahead);
+  return seek_->command(bearing_of(m, config_.landmark.landmark), blocked, config_.limits);
 }
 
 void Robot::receive(const environment::Measurements& m) {
@@ -179,8 +259,10 @@ void Robot::keep_section(const environment::SwarmMessage& msg) {
   // Only the sections that may conflict are kept: within d_sec + 2 v_max T_p (and, to stay
   // connected, the radio range) of this robot, with room for both to move meanwhile.
   const double v = config_.limits.v_max;
-  double reach = config_.planning_radius() + msg.radius + 2.0 * v * timing_.horizon + 2.0 * v * timing_.strategy_period;
-  if (config_.keep_connected) reach = std::max(reach, config_.comm_range + 2.0 * v * timing_.horizon);
+  double reach = config_.planning_radius() + msg.radius + 2.0 * v * timing_.horizon +
+                 2.0 * v * timing_.strategy_period;
+  if (config_.keep_connected)
+    reach = std::max(reach, config_.comm_range + 2.0 * v * timing_.horizon);
   const Eigen::Vector2d d(msg.pose.x - telemetry_.estimate.x, msg.pose.y - telemetry_.estimate.y);
   auto it = std::find_if(sections_.begin(), sections_.end(),
                          [&](const NeighbourSection& s) { return s.id == msg.sender; });
@@ -263,15 +345,18 @@ bool Robot::plan(double now) {
     in.now = now;
     in.estimate = telemetry_.estimate;
     in.objective = strategy_state_.waypoint ? strategy_state_.waypoint : task_.goal;
-    if (!strategy_state_.waypoint) in.goal_heading = task_.goal_heading;  // not at an intermediate objective
-    in.cost = strategy_state_.cost == CostMode::energy ? behaviours::PlannerCost::energy : config_.cost;
+    if (!strategy_state_.waypoint)
+      in.goal_heading = task_.goal_heading;  // not at an intermediate objective
+    in.cost =
+        strategy_state_.cost == CostMode::energy ? behaviours::PlannerCost::energy : config_.cost;
     in.limits = config_.limits;
     in.obstacles = obstacles_;
     in.neighbours = sections_;
     notices_.clear();
     telemetry_.reference = navigator_->step(in, notices_, planner_stats_);
     telemetry_.has_reference = true;
-    for (FlatnessNavigator::Notice& n : notices_) events_.push_back({now, std::move(n.kind), -1, std::move(n.detail)});
+    for (FlatnessNavigator::Notice& n : notices_)
+      events_.push_back({now, std::move(n.kind), -1, std::move(n.detail)});
     return true;
   }
   behaviours::ReactiveInput in;

@@ -79,7 +79,8 @@ class Simulation::Run {
                       std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(
                                                      sc.record_every / sc.timing.control_dt)))),
         last_step_(static_cast<std::uint64_t>(std::llround(sc.duration / sc.timing.physics_dt))) {
-    const agents::RobotTiming timing{sc.timing.control_dt, sc.timing.strategy_period, sc.timing.horizon};
+    const agents::RobotTiming timing{sc.timing.control_dt, sc.timing.strategy_period,
+                                     sc.timing.horizon};
     // Every robot's Strategy block runs the scenario's IODA program on its own engine, with its
     // own random stream; the program's families are the scenario's, in the same order.
     auto family_of = std::make_shared<std::vector<std::uint32_t>>();
@@ -88,7 +89,10 @@ class Simulation::Run {
       const AgentSpec& a = sc.agents[i];
       const FamilySpec& f = sc.families[a.family];
       agents::RobotTask task;
-      if (f.robot.localisation == agents::LocalisationMethod::odometry) task.start = a.pose;
+      // The baselines that start from the true start are given it; no other method is.
+      if (f.robot.localisation == agents::LocalisationMethod::odometry ||
+          f.robot.localisation == agents::LocalisationMethod::ekf_bearing)
+        task.start = a.pose;
       task.goal = a.goal;
       task.goal_heading = a.goal_heading;
       if (a.leader) task.leader = static_cast<std::uint32_t>(*a.leader);
@@ -189,7 +193,8 @@ class Simulation::Run {
       if (tm.has_reference && !tm.holding)
         tracking_.add(std::hypot(p.x - tm.reference.pose.x, p.y - tm.reference.pose.y));
       // A robot's own estimate against the truth, where it has one (not for ground truth).
-      if (robots_[i].config().localisation != agents::LocalisationMethod::ground_truth && tm.has_estimate)
+      if (robots_[i].config().localisation != agents::LocalisationMethod::ground_truth &&
+          tm.has_estimate)
         localisation_.add(std::hypot(p.x - tm.estimate.x, p.y - tm.estimate.y));
       // A follower's slot is relative to the leader it follows now (its configured one, or the
       // one the local-leader rule chose).
@@ -328,7 +333,8 @@ class Simulation::Run {
     bool plans = false;
     for (const agents::Robot& r : robots_) {
       const agents::PlannerStats& s = r.planner_stats();
-      plans = plans || (r.config().planner == agents::PlannerMethod::flatness && !r.task().follower());
+      plans =
+          plans || (r.config().planner == agents::PlannerMethod::flatness && !r.task().follower());
       solves += s.solves;
       failures += s.failures;
       ms.insert(ms.end(), s.solve_ms.begin(), s.solve_ms.end());

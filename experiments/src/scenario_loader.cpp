@@ -30,7 +30,7 @@ using Eigen::Vector2d;
 namespace {
 
 constexpr long long kMaxRobots = 1'000'000;
-constexpr const char* kNearest = "nearest";  // `leader: nearest`, the local-leader rule
+constexpr const char* kNearest = "nearest";        // `leader: nearest`, the local-leader rule
 constexpr std::string_view kCarLike = "car-like";  // `model: car-like`
 
 // A key written where it means nothing (a car's key on a unicycle, or the reverse): an error
@@ -258,7 +258,110 @@ void read_sensors(MapReader r, FamilySpec& f, const Timing& timing) {
   r.finish();
 }
 
-FamilySpec read_family(MapReader r, const std::string& name, const Timing& timing) {
+// The landmark a family localises with: `landmark: ID`, or the first of the world's.
+void read_landmark_choice(MapReader& m, agents::LandmarkLocalisation& l,
+                          const environment::WorldSpec& world, bool needed) {
+  const auto id = m.text("landmark",
+                         "mono-landmark, ekf-bearing: id of the landmark in "
+                         "world.landmarks (default: the first)",
+                         false);
+  if (world.landmarks.empty()) {
+    if (needed)
+      m.error("method", "'" + config::join_path(m.path(), "method") +
+                            "': this method needs a landmark in world.landmarks");
+    else if (id)
+      m.error("landmark", "'" + config::join_path(m.path(), "landmark") + "': unknown landmark '" +
+                              *id + "' (world.landmarks is empty)");
+    return;
+  }
+  std::size_t k = 0;
+  if (id) {
+    while (k < world.landmarks.size() && world.landmarks[k].id != *id) ++k;
+    if (k == world.landmarks.size()) {
+      m.error("landmark",
+              "'" + config::join_path(m.path(), "landmark") + "': unknown landmark '" + *id + "'");
+      return;
+    }
+  }
+  l.landmark = static_cast<std::uint32_t>(k);
+  l.position = world.landmarks[k].position.head<2>();
+}
+
+void read_mono_landmark(MapReader& m, agents::LandmarkLocalisation& l,
+                        const environment::SensorConfig& sensors, const Timing& timing) {
+  behaviours::MonoLandmarkParams& p = l.mono;
+  p.period = timing.control_dt;
+  p.window =
+      m.number("window", p.window, positive(), "mono-landmark: window T of the differentiators, s");
+  p.kappa =
+      static_cast<int>(m.integer("kappa", p.kappa, 0, 8, "mono-landmark: differentiator kappa"));
+  p.mu = static_cast<int>(m.integer("mu", p.mu, 0, 8, "mono-landmark: differentiator mu"));
+  p.quadrature = m.choice("quadrature", "trapezoidal", {"trapezoidal", "simpson"},
+                          "mono-landmark: the differentiators' integration rule") == "simpson"
+                     ? behaviours::Quadrature::simpson
+                     : behaviours::Quadrature::trapezoidal;
+  p.min_lateral_speed = m.number("min_lateral_speed", p.min_lateral_speed, positive(),
+                                 "mono-landmark: singular below this |u sin(alpha)|, m/s");
+  p.min_rate = m.number("min_rate", p.min_rate, positive(),
+                        "mono-landmark: singular below this |alpha' + omega|, rad/s");
+  p.model_rate_std = m.number("model_rate_std", 0.001, non_negative(),
+                              "mono-landmark: floor under each fix's alpha' error, rad/s");
+  p.model_rate_relative =
+      m.number("model_rate_relative", 0.05, non_negative(),
+               "mono-landmark: ... and its share of the turn rate omega while turning");
+  l.settle_std = m.number("settle_std", l.settle_std, positive(),
+                          "mono-landmark: the robot seeks fixes until its position std is this, m");
+  l.seek.speed = m.number("seek_speed", l.seek.speed, positive(),
+                          "mono-landmark: speed while seeking fixes, m/s");
+  // The robot knows its sensors' specifications: the fixes are weighed by them.
+  p.bearing_noise_std = sensors.bearing_noise_std;
+  p.odometry_noise_std = sensors.odometry_noise_std;
+  // The discrete weights need a window of at least two periods (an even number for Simpson).
+  const double intervals = std::round(p.window / p.period);
+  if (intervals < 2.0 ||
+      (p.quadrature == behaviours::Quadrature::simpson && std::fmod(intervals, 2.0) != 0.0))
+    m.error("window", "'" + config::join_path(m.path(), "window") +
+                          "': the window must span at least two control periods (an even number "
+                          "of them with simpson)");
+}
+
+void read_ekf_bearing(MapReader& m, agents::LandmarkLocalisation& l,
+                      const environment::SensorConfig& sensors, const Timing& timing) {
+  behaviours::EkfBearingParams& e = l.ekf;
+  e.period = timing.control_dt;
+  // The filter's noise model is the sensors' specification.
+  e.bearing_noise_std = sensors.bearing_noise_std;
+  e.compass_noise_std = sensors.compass_noise_std;
+  e.odometry_noise_std = sensors.odometry_noise_std;
+  e.gate = m.number("gate", e.gate, non_negative(),
+                    "ekf-bearing: reject bearings whose squared normalised innovation is above "
+                    "this (chi-square, 1 dof); 0: none");
+}
+
+void read_localisation(MapReader m, agents::RobotConfig& c,
+                       const environment::SensorConfig& sensors,
+                       const environment::WorldSpec& world, const Timing& timing) {
+  const std::string method = m.choice(
+      "method", "ground-truth", {"ground-truth", "odometry", "mono-landmark", "ekf-bearing"},
+      "how the robot knows its pose (odometry: dead reckoning from the true start; "
+      "mono-landmark: one landmark's bearing, the compass and odometry; ekf-bearing: an EKF "
+      "with the same sensors, from the true start; docs/localisation.md)");
+  c.localisation = method == "odometry"        ? agents::LocalisationMethod::odometry
+                   : method == "mono-landmark" ? agents::LocalisationMethod::mono_landmark
+                   : method == "ekf-bearing"   ? agents::LocalisationMethod::ekf_bearing
+                                               : agents::LocalisationMethod::ground_truth;
+  // Every method's settings are read whatever the method, so that one scenario can be run
+  // (or swept) with each method by changing `method` alone; each applies only to its own.
+  const bool needs_landmark = c.localisation == agents::LocalisationMethod::mono_landmark ||
+                              c.localisation == agents::LocalisationMethod::ekf_bearing;
+  read_landmark_choice(m, c.landmark, world, needs_landmark);
+  read_mono_landmark(m, c.landmark, sensors, timing);
+  read_ekf_bearing(m, c.landmark, sensors, timing);
+  m.finish();
+}
+
+FamilySpec read_family(MapReader r, const std::string& name, const Timing& timing,
+                       const environment::WorldSpec& world) {
   FamilySpec f;
   f.name = name;
   f.where = r.where();
@@ -306,78 +409,88 @@ FamilySpec read_family(MapReader r, const std::string& name, const Timing& timin
     c.wheel_loop.loop_time_constant =
         m.number("loop_time_constant", c.wheel_loop.loop_time_constant, positive(),
                  "time constant the wheel-speed PI loop is tuned for, s");
-    c.wheel_loop.input_limit_factor =
-        m.number("input_limit", c.wheel_loop.input_limit_factor, config::Range{1.0, 100.0, false, false},
-                 "bound on each motor's input, as a multiple of max_speed");
+    c.wheel_loop.input_limit_factor = m.number(
+        "input_limit", c.wheel_loop.input_limit_factor, config::Range{1.0, 100.0, false, false},
+        "bound on each motor's input, as a multiple of max_speed");
     m.finish();
   }
   read_sensors(r.map("sensors"), f, timing);
-  {
-    MapReader m = r.map("localisation");
-    const std::string method =
-        m.choice("method", "ground-truth", {"ground-truth", "odometry"},
-                 "how the robot knows its pose (odometry: dead reckoning from the true start)",
-                 {"mono-landmark", "ekf-bearing"});
-    c.localisation = method == "odometry" ? agents::LocalisationMethod::odometry
-                                          : agents::LocalisationMethod::ground_truth;
-    m.finish();
-  }
+  read_localisation(r.map("localisation"), c, f.sensors, world, timing);
   {
     MapReader m = r.map("planner");
-    const std::string method = m.choice("method", "flatness-bspline", {"flatness-bspline", "reactive"},
-                                        "path planner (docs/planning.md; reactive: docs/baselines.md)");
-    c.planner = method == "reactive" ? agents::PlannerMethod::reactive : agents::PlannerMethod::flatness;
+    const std::string method =
+        m.choice("method", "flatness-bspline", {"flatness-bspline", "reactive"},
+                 "path planner (docs/planning.md; reactive: docs/baselines.md)");
+    c.planner =
+        method == "reactive" ? agents::PlannerMethod::reactive : agents::PlannerMethod::flatness;
     if (car && c.planner == agents::PlannerMethod::reactive)
       m.error("method", "'" + config::join_path(m.path(), "method") +
                             "': a car-like family plans with flatness-bspline (the reactive "
                             "baseline's reference turns in place, which a car cannot follow)");
     {
       behaviours::FlatnessPlannerParams& q = c.flatness;
-      const auto cp = m.integer("control_points", q.control_points, 4, behaviours::kMaxControlPoints,
-                                "flatness: B-spline control points per axis");
-      const auto deg = m.integer("degree", q.degree, 2, behaviours::kMaxSplineDegree, "flatness: B-spline degree");
+      const auto cp =
+          m.integer("control_points", q.control_points, 4, behaviours::kMaxControlPoints,
+                    "flatness: B-spline control points per axis");
+      const auto deg = m.integer("degree", q.degree, 2, behaviours::kMaxSplineDegree,
+                                 "flatness: B-spline degree");
       if (deg >= cp) m.error("degree", "the degree must be below the number of control points");
       q.control_points = static_cast<int>(cp);
       q.degree = static_cast<int>(std::min(deg, cp - 1));
-      q.samples = static_cast<int>(m.integer("samples", q.samples, 2, 500, "flatness: constraint samples over the horizon"));
+      q.samples = static_cast<int>(
+          m.integer("samples", q.samples, 2, 500, "flatness: constraint samples over the horizon"));
       const std::string cost = m.choice("cost", "time", {"time", "energy", "mixed"},
                                         "flatness: the cost, before the strategy changes it");
-      c.cost = cost == "energy" ? behaviours::PlannerCost::energy
+      c.cost = cost == "energy"  ? behaviours::PlannerCost::energy
                : cost == "mixed" ? behaviours::PlannerCost::mixed
                                  : behaviours::PlannerCost::time;
-      q.mix = m.number("mix", q.mix, config::between(0.0, 1.0), "flatness: share of the energy term in the mixed cost");
+      q.mix = m.number("mix", q.mix, config::between(0.0, 1.0),
+                       "flatness: share of the energy term in the mixed cost");
       c.envelope = m.number("envelope", c.envelope, non_negative(),
                             "flatness: radius kept clear of obstacles and robots, m (a formation "
                             "leader's whole formation; 0: the robot's radius)");
       q.energy_turn_weight = m.number("energy_turn_weight", q.energy_turn_weight, non_negative(),
                                       "flatness: c in the integral of v^2 + c w^2");
-      q.safety_margin = m.number("safety_margin", q.safety_margin, non_negative(), "flatness: added to clearances, m");
+      q.safety_margin = m.number("safety_margin", q.safety_margin, non_negative(),
+                                 "flatness: added to clearances, m");
       q.max_deviation = m.number("max_deviation", q.max_deviation, positive(),
                                  "flatness: planned section from the intuitive one, at most, m");
       q.neighbour_margin = m.number("neighbour_margin", q.neighbour_margin, non_negative(),
                                     "flatness: added to separations, taken off the radio range, m");
-      q.lookahead = m.number("lookahead", q.lookahead, positive(),
-                             "flatness: the time cost aims this many T_p v_max along the way to the goal");
-      q.aim_around_obstacles = m.choice("aim", "around-obstacles", {"around-obstacles", "goal-line"},
-                                        "flatness: the way the time cost aims along (goal-line: the seed's)") ==
-                               "around-obstacles";
-      q.turn_in_place = m.number("turn_in_place", q.turn_in_place, config::between(0.0, 3.2),
-                                 "flatness: at rest, turn in place first when the way is this far off the heading, rad");
-      q.keep_right = m.number("keep_right", q.keep_right, config::between(0.0, 1.5),
-                              "flatness: in a conflict, the aim turned this far clockwise, rad (0: the seed's)");
-      q.final_distance = m.number("final_distance", q.final_distance, positive(),
-                                  "flatness: d_ls, the final approach starts within d_ls + T_c v_max, m");
-      q.smoothness = m.number("smoothness", q.smoothness, non_negative(), "flatness: weight of the integral of |z''|^2");
-      q.max_evaluations = static_cast<int>(m.integer("max_evaluations", q.max_evaluations, 5, 100000,
-                                                     "flatness: cap on the evaluations of one solver run"));
-      q.evaluation_budget = static_cast<int>(m.integer("evaluation_budget", q.evaluation_budget, 5, 1000000,
-                                                       "flatness: cap on the evaluations of one plan, all starts"));
+      q.lookahead =
+          m.number("lookahead", q.lookahead, positive(),
+                   "flatness: the time cost aims this many T_p v_max along the way to the goal");
+      q.aim_around_obstacles =
+          m.choice("aim", "around-obstacles", {"around-obstacles", "goal-line"},
+                   "flatness: the way the time cost aims along (goal-line: the seed's)") ==
+          "around-obstacles";
+      q.turn_in_place = m.number(
+          "turn_in_place", q.turn_in_place, config::between(0.0, 3.2),
+          "flatness: at rest, turn in place first when the way is this far off the heading, rad");
+      q.keep_right = m.number(
+          "keep_right", q.keep_right, config::between(0.0, 1.5),
+          "flatness: in a conflict, the aim turned this far clockwise, rad (0: the seed's)");
+      q.final_distance =
+          m.number("final_distance", q.final_distance, positive(),
+                   "flatness: d_ls, the final approach starts within d_ls + T_c v_max, m");
+      q.smoothness = m.number("smoothness", q.smoothness, non_negative(),
+                              "flatness: weight of the integral of |z''|^2");
+      q.max_evaluations =
+          static_cast<int>(m.integer("max_evaluations", q.max_evaluations, 5, 100000,
+                                     "flatness: cap on the evaluations of one solver run"));
+      q.evaluation_budget =
+          static_cast<int>(m.integer("evaluation_budget", q.evaluation_budget, 5, 1000000,
+                                     "flatness: cap on the evaluations of one plan, all starts"));
       if (q.evaluation_budget < q.max_evaluations)
-        m.error("evaluation_budget", "the evaluation budget (" + std::to_string(q.evaluation_budget) +
-                                         ") must be at least max_evaluations (" + std::to_string(q.max_evaluations) + ")");
-      q.max_solve_time = m.number("max_solve_time", q.max_solve_time, non_negative(),
-                                  "flatness: cap on a solve's wall time, s (0: none; makes results machine-dependent)");
-      q.tolerance = m.number("tolerance", q.tolerance, positive(), "flatness: on the normalised constraints");
+        m.error("evaluation_budget", "the evaluation budget (" +
+                                         std::to_string(q.evaluation_budget) +
+                                         ") must be at least max_evaluations (" +
+                                         std::to_string(q.max_evaluations) + ")");
+      q.max_solve_time = m.number(
+          "max_solve_time", q.max_solve_time, non_negative(),
+          "flatness: cap on a solve's wall time, s (0: none; makes results machine-dependent)");
+      q.tolerance =
+          m.number("tolerance", q.tolerance, positive(), "flatness: on the normalised constraints");
       c.keep_connected = m.boolean("keep_connected", c.keep_connected,
                                    "flatness: keep conflicting neighbours within radio range");
     }
@@ -424,10 +537,12 @@ FamilySpec read_family(MapReader r, const std::string& name, const Timing& timin
     behaviours::SlidingModeGains& g = c.sliding_mode;
     g.switching_v = m.number("switching_v", g.switching_v, non_negative(),
                              "sliding-mode: switching gain M_v, above the speed disturbance, m/s");
-    g.switching_w = m.number("switching_w", g.switching_w, non_negative(),
-                             "sliding-mode: switching gain M_w, above the turn-rate disturbance, rad/s");
+    g.switching_w =
+        m.number("switching_w", g.switching_w, non_negative(),
+                 "sliding-mode: switching gain M_w, above the turn-rate disturbance, rad/s");
     g.layer_v = m.number("layer_v", g.layer_v, positive(), "sliding-mode: boundary layer phi_v, m");
-    g.layer_w = m.number("layer_w", g.layer_w, positive(), "sliding-mode: boundary layer phi_w, rad");
+    g.layer_w =
+        m.number("layer_w", g.layer_w, positive(), "sliding-mode: boundary layer phi_w, rad");
     m.finish();
   }
   {
@@ -529,8 +644,9 @@ void read_single_agent(MapReader r, const std::vector<FamilySpec>& families,
   auto id = r.text("id", "unique robot name", true);
   auto family = family_index(r, families);
   auto pose = r.numbers("pose", {2, 3}, config::any(), "[x, y] or [x, y, theta], m and rad", true);
-  const auto goal = r.numbers("goal", {2, 3}, config::any(),
-                              "goal [x, y], or [x, y, theta] to arrive facing theta, m and rad", false);
+  const auto goal =
+      r.numbers("goal", {2, 3}, config::any(),
+                "goal [x, y], or [x, y, theta] to arrive facing theta, m and rad", false);
   if (goal) {
     a.goal = Vector2d((*goal)[0], (*goal)[1]);
     if (goal->size() == 3) a.goal_heading = behaviours::wrap_angle((*goal)[2]);
@@ -972,7 +1088,7 @@ Scenario load_root(const std::string& file, const Node& root, config::Overrides&
       MapReader fr(ctx, families, "families", "families");
       for (auto it = families.yaml.begin(); it != families.yaml.end(); ++it) {
         const std::string name = it->first.Scalar();
-        sc.families.push_back(read_family(fr.map(name, "<family>"), name, sc.timing));
+        sc.families.push_back(read_family(fr.map(name, "<family>"), name, sc.timing, sc.world));
       }
     }
   }

@@ -10,7 +10,8 @@ robocoop_test(test_planning
 robocoop_test(test_car_like SOURCES test_car_like.cpp LIBS robocoop_behaviours)
 
 # Localisation: algebraic differentiators (exactness, noise, streaming) and the mono-landmark
-# localiser (Theorem 1 of the seed, singularities, noise).
+# localiser (Theorem 1 of the seed, singularities, noise), the EKF baseline.
 robocoop_test(test_localisation
-  SOURCES test_algebraic_differentiator.cpp test_mono_landmark.cpp
+  SOURCES test_algebraic_differentiator.cpp test_mono_landmark.cpp test_ekf_bearing.cpp
+          test_landmark_seek.cpp
   LIBS robocoop_behaviours)

@@ -23,7 +23,7 @@ LandmarkSighting sight(const Pose2& p, const Twist& u) {
 }
 
 struct Drive {
-  double worst = 0.0;     // position error after the first fix, m
+  double worst = 0.0;  // position error after the first fix, m
   double rms = 0.0;
   int estimates = 0;
   int singular = 0;
@@ -145,6 +145,77 @@ TEST(MonoLandmark, NoisyMeasurementsStayWithinAFewCentimetres) {
   EXPECT_FALSE(d.any_nan);
   EXPECT_GT(raw.rms, 0.1);
   EXPECT_LT(d.rms, 0.05);
+}
+
+TEST(MonoLandmark, AveragedFixesAreUnbiased) {
+  // Circling the landmark 6 m away at 0.2 m/s, as a robot seeking its first fixes does: each
+  // fix's range is off by ~8 % (1 sigma), so averaging rho = 1 / q or weighing each fix by its
+  // own rho / (alpha' + omega) ends several centimetres short; fixes linearised in q about the
+  // estimate and weighed by the estimate's distance average to the truth.
+  MonoLandmarkParams params;
+  params.window = 0.5;
+  params.bearing_noise_std = 0.002;
+  params.odometry_noise_std = 0.005;
+  const double r = 6.0, u = 0.2;
+  const Pose2 start{kLandmark.x() - r, kLandmark.y(),
+                    -std::numbers::pi / 2};  // landmark on the left
+  for (int seed : {1, 2, 3}) {
+    MonoLandmarkLocaliser loc(kLandmark, params);
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    Pose2 p = start;
+    double radial = 0.0, sum = 0.0;
+    int n = 0;
+    for (int k = 0; k < 3000; ++k) {
+      LandmarkSighting s = sight(p, {u, u / r});
+      s.bearing += 0.002 * n01(rng);
+      s.compass += 0.002 * n01(rng);
+      s.u *= 1.0 + 0.005 * n01(rng);
+      s.omega *= 1.0 + 0.005 * n01(rng);
+      const MonoLandmarkStep step = loc.step(s);
+      if (k >= 1000 && step.estimate) {  // after 20 s
+        const Eigen::Vector2d e(step.estimate->x - p.x, step.estimate->y - p.y);
+        // Radial: the error along the line of sight (negative: short of the truth).
+        const Eigen::Vector2d away = (Eigen::Vector2d(p.x, p.y) - kLandmark).normalized();
+        radial += e.dot(away);
+        sum += e.squaredNorm();
+        ++n;
+      }
+      p = integrate_unicycle(p, {u, u / r}, params.period);
+    }
+    ASSERT_GT(n, 1900);
+    EXPECT_LT(std::abs(radial / n), 0.01) << seed;
+    EXPECT_LT(std::sqrt(sum / n), 0.02) << seed;
+  }
+}
+
+TEST(MonoLandmark, TheRobotsOwnTurningLeavesNoTrace) {
+  // Weaving: omega ramps between -0.6 and 0.6 rad/s at 2 rad/s^2 (no low-degree polynomial
+  // follows its corners), so alpha' and omega are large and opposite while the line of sight
+  // turns slowly. omega filtered with the kernel matched to the alpha' estimator's cancels the
+  // turning exactly in alpha' + omega; a zero-order estimator merely placed at the same delay
+  // leaves fixes off by metres. Noise-free, every fix taken as it is.
+  MonoLandmarkParams params;
+  params.window = 0.5;
+  MonoLandmarkLocaliser loc(kLandmark, params);
+  Pose2 p{kLandmark.x() - 5.0, kLandmark.y() - 1.0, std::numbers::pi / 2};
+  double w = 0.0, before = 0.0, rate = 2.0, worst = 0.0;
+  int fixes = 0;
+  for (int k = 0; k < 750; ++k) {  // 15 s, 5 to 6.5 m from the landmark
+    const Twist u{0.3, w};         // over the coming step
+    // The odometry's turn rate at this instant: between the steps before and after it.
+    const MonoLandmarkStep step = loc.step(sight(p, {u.v, 0.5 * (before + w)}));
+    if (step.estimate && !step.singular) {
+      worst = std::max(worst, std::hypot(step.estimate->x - p.x, step.estimate->y - p.y));
+      ++fixes;
+    }
+    p = integrate_unicycle(p, u, params.period);
+    before = w;
+    w += rate * params.period;
+    if (std::abs(w) >= 0.6 - 1e-9) rate = -rate;
+  }
+  EXPECT_GT(fixes, 700);
+  EXPECT_LT(worst, 0.08);  // a merely delayed omega: metres
 }
 
 TEST(MonoLandmark, NonFiniteMeasurementsAreSkipped) {

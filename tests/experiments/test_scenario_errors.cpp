@@ -569,8 +569,9 @@ agents:
 )";
   const auto d = errors_of(yaml);
   ASSERT_EQ(d.size(), 1u) << scenario_test::describe(d);
-  EXPECT_TRUE(first_is(d, "bad.yaml", 5, 24,
-                       "'families.Robot.planner.method' must be one of flatness-bspline|reactive, got 'foo'"));
+  EXPECT_TRUE(first_is(
+      d, "bad.yaml", 5, 24,
+      "'families.Robot.planner.method' must be one of flatness-bspline|reactive, got 'foo'"));
 }
 
 TEST(ScenarioErrors, PlannerSettingsOutOfRange) {
@@ -583,7 +584,8 @@ agents:
 )";
   const auto d = errors_of(yaml);
   ASSERT_EQ(d.size(), 2u) << scenario_test::describe(d);
-  EXPECT_TRUE(first_is(d, "bad.yaml", 4, 35, "'families.Robot.planner.keep_right' must be in [0, 1.5], got 2"));
+  EXPECT_TRUE(first_is(d, "bad.yaml", 4, 35,
+                       "'families.Robot.planner.keep_right' must be in [0, 1.5], got 2"));
   EXPECT_EQ(d[1].where.line, 4);
   EXPECT_EQ(d[1].where.column, 57);
   EXPECT_NE(d[1].message.find("at least max_evaluations (150)"), std::string::npos) << d[1].message;
@@ -1160,16 +1162,16 @@ TEST(ScenarioErrors, TrackingAndWheelLoopValuesOutOfRange) {
        "'families.Robot.wheels.input_limit' must be in [1, 100], got 0.5"},
       {"{ planner: { envelope: -1 } }", "-1",
        "'families.Robot.planner.envelope' must be >= 0, got -1"},
-      {"{ tracker: { method: pid } }", "pid",
-       "'families.Robot.tracker.method'"},
+      {"{ tracker: { method: pid } }", "pid", "'families.Robot.tracker.method'"},
   };
   for (const auto& c : cases) {
     const std::string yaml = std::string("robocoop: 1\nname: t\nfamilies:\n  Robot: ") + c.family +
                              "\nagents:\n  - { id: R1, family: Robot, pose: [0, 0, 0] }\n";
     const auto d = errors_of(yaml);
     ASSERT_EQ(d.size(), 1u) << c.family << "\n" << scenario_test::describe(d);
-    EXPECT_TRUE(first_is(d, "bad.yaml", 4, column_of(yaml, 4, c.value), c.message)) << c.family << "\n"
-                                                                << scenario_test::describe(d);
+    EXPECT_TRUE(first_is(d, "bad.yaml", 4, column_of(yaml, 4, c.value), c.message))
+        << c.family << "\n"
+        << scenario_test::describe(d);
   }
 }
 
@@ -1385,22 +1387,51 @@ agents:
 namespace robocoop::experiments {
 namespace {
 
-TEST(ScenarioErrors, LocalisationMethodsNotYetAvailable) {
+// A scenario whose Robot family has `localisation: { LOCALISATION }`, with world LANDMARKS.
+std::string localised(const std::string& localisation, const std::string& landmarks) {
+  return "robocoop: 1\nname: t\nworld: { landmarks: [" + landmarks +
+         "] }\nfamilies:\n  Robot: { localisation: { " + localisation +
+         " } }\nagents:\n  - { id: R1, family: Robot, pose: [0, 0, 0] }\n";
+}
+
+TEST(ScenarioErrors, LandmarkMethodsNeedALandmark) {
   for (const char* method : {"mono-landmark", "ekf-bearing"}) {
-    const std::string yaml = std::string(R"(robocoop: 1
-name: t
-families:
-  Robot: { localisation: { method: )") + method + R"( } }
-agents:
-  - { id: R1, family: Robot, pose: [0, 0, 0] }
-)";
+    const std::string yaml = localised(std::string("method: ") + method, "");
     const auto d = errors_of(yaml);
     ASSERT_EQ(d.size(), 1u) << scenario_test::describe(d);
-    EXPECT_TRUE(first_is(d, "bad.yaml", 4, column_of(yaml, 4, method),
-                         std::string("'families.Robot.localisation.method': '") + method +
-                             "' is not available in this version"))
+    EXPECT_TRUE(first_is(d, "bad.yaml", 5, column_of(yaml, 5, method),
+                         "'families.Robot.localisation.method': this method needs a landmark in "
+                         "world.landmarks"))
         << scenario_test::describe(d);
   }
+}
+
+TEST(ScenarioErrors, UnknownLandmarkIsAnError) {
+  // Whatever the method: a scenario swept over methods says the same everywhere.
+  for (const char* method : {"mono-landmark", "odometry"}) {
+    const std::string yaml = localised(std::string("method: ") + method + ", landmark: L9",
+                                       "{ id: L1, position: [5, 5] }");
+    const auto d = errors_of(yaml);
+    ASSERT_EQ(d.size(), 1u) << scenario_test::describe(d);
+    EXPECT_TRUE(first_is(d, "bad.yaml", 5, column_of(yaml, 5, "L9"),
+                         "'families.Robot.localisation.landmark': unknown landmark 'L9'"))
+        << scenario_test::describe(d);
+  }
+}
+
+TEST(ScenarioErrors, MonoLandmarkWindowMustHoldTheWeights) {
+  const std::string lm = "{ id: L1, position: [5, 5] }";
+  for (const char* settings : {"window: 0.02", "window: 0.3, quadrature: simpson"}) {
+    const std::string yaml = localised(std::string("method: mono-landmark, ") + settings, lm);
+    const auto d = errors_of(yaml);
+    ASSERT_EQ(d.size(), 1u) << settings << scenario_test::describe(d);
+    EXPECT_NE(format_diagnostic(d[0]).find("the window must span at least two control periods"),
+              std::string::npos)
+        << format_diagnostic(d[0]);
+  }
+  EXPECT_NO_THROW(load_scenario_text(
+      localised("method: mono-landmark, window: 0.32, quadrature: simpson", lm), "good.yaml"));
+  EXPECT_EQ(errors_of(localised("method: mono-landmark, kappa: 9", lm)).size(), 1u);
 }
 
 }  // namespace

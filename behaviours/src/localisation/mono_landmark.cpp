@@ -21,10 +21,17 @@ DifferentiatorSpec spec(const MonoLandmarkParams& p, int order, std::optional<do
   return s;
 }
 
-// A zero-order estimator at the first-order one's delay (the affine estimator placed there),
-// so that every quantity is of the same instant whatever kappa and mu.
-DifferentiatorSpec zero_order_at_rate_delay(const MonoLandmarkParams& p) {
-  return spec(p, 0, minimal_delay(1, p.kappa, p.mu));
+// The zero-order estimator matched to the first-order one: the minimal one with kappa + 1 and
+// mu + 1. Integrating the first-order estimator by parts shows that it is that estimator's
+// kernel applied to y' (docs/localisation.md), so it has the same delay and, applied to omega,
+// it is exactly the estimate of theta' that alpha' would need: alpha' + omega then estimates the
+// line of sight's rate phi' with no trace of the robot's own turning, whose ramps no low-degree
+// polynomial follows. Every quantity is of the same instant, whatever kappa and mu.
+DifferentiatorSpec zero_order_matched_to_rate(const MonoLandmarkParams& p) {
+  DifferentiatorSpec s = spec(p, 0, std::nullopt);
+  s.kappa = p.kappa + 1;
+  s.mu = p.mu + 1;
+  return s;
 }
 
 // The angle continued from the previous one (no 2 pi jumps), counting whole turns.
@@ -55,16 +62,20 @@ MonoLandmarkLocaliser::MonoLandmarkLocaliser(const Eigen::Vector2d& landmark,
     : landmark_(landmark),
       params_(params),
       alpha_rate_(spec(params, 1, std::nullopt)),
-      alpha_(zero_order_at_rate_delay(params)),
-      theta_(zero_order_at_rate_delay(params)),
-      u_(zero_order_at_rate_delay(params)),
-      omega_(zero_order_at_rate_delay(params)) {
+      alpha_(spec(params, 0, minimal_delay(1, params.kappa, params.mu))),
+      theta_(spec(params, 0, minimal_delay(1, params.kappa, params.mu))),
+      u_(spec(params, 0, minimal_delay(1, params.kappa, params.mu))),
+      omega_(zero_order_matched_to_rate(params)) {
   delay_ = alpha_rate_.delay();
   double gain = 0.0;
   for (double w : alpha_rate_.weights()) gain += w * w;
-  // Consecutive fixes share most of their window: their errors are not independent, so each
-  // counts as one of the window's worth (taps) of independent ones.
-  rate_noise_ = params.bearing_noise_std * std::sqrt(gain * static_cast<double>(alpha_rate_.taps()));
+  // Each fix counts as independent: consecutive alpha' estimates share most of their window,
+  // but their errors do not add up, they telescope (the estimator's weights sum to 0, so the
+  // sum of N consecutive ones weighs only the samples at the two ends), so N of them average
+  // at least as well as N independent ones would.
+  const double noise = params.bearing_noise_std * std::sqrt(gain);
+  // The estimators' own bias (they are exact only on polynomials of degree n + 1) as a floor.
+  rate_noise_ = std::hypot(noise, params.model_rate_std);
   delay_steps_ = static_cast<std::size_t>(std::ceil(delay_ / params.period - 1e-9));
 }
 
@@ -106,7 +117,23 @@ MonoLandmarkStep MonoLandmarkLocaliser::step(const LandmarkSighting& raw) {
     const double lateral = *u * std::sin(*alpha);
     const double turning = *rate + *omega;
     if (std::abs(lateral) >= params_.min_lateral_speed && std::abs(turning) >= params_.min_rate) {
-      const double rho = lateral / turning;
+      // rho = lateral / turning. Once there is an estimate, the fix is linearised about the
+      // estimate's distance r in the inverse distance q = turning / lateral, which the rate's
+      // noise enters linearly: rho = r (2 - r q). Averaging such fixes is unbiased, where
+      // averaging 1 / q itself is not; and each fix is weighed with the variance r predicts,
+      // r^2 delta(q), rather than with its own rho^2 delta(q), which would favour the fixes
+      // that came out short (docs/localisation.md). Linearised only near the estimate: it is
+      // Newton's iteration for 1 / q, which diverges from r >= 2 / q.
+      const double q = turning / lateral;
+      double rho = 1.0 / q;
+      double scale = rho;
+      if (estimate_ && rate_noise_ > 0.0) {
+        const double r = (landmark_ - Eigen::Vector2d(estimate_->x, estimate_->y)).norm();
+        if (r > 0.0) {
+          scale = r;
+          if (std::abs(1.0 - r * q) < 0.5) rho = r * (2.0 - r * q);
+        }
+      }
       if (std::isfinite(rho) && rho > 0.0) {
         const double sight = *alpha + *theta;
         Pose2 p{landmark_.x() - rho * std::cos(sight), landmark_.y() - rho * std::sin(sight),
@@ -120,10 +147,14 @@ MonoLandmarkStep MonoLandmarkLocaliser::step(const LandmarkSighting& raw) {
           p = integrate_unicycle(p, mean_input(recent_[j - 1], recent_[j]), dt);
         }
         p.theta = wrap_angle(s.compass);
-        const double fix_std = rho * rate_noise_ / std::abs(turning);
+        // The rate's error: the noise's, and the estimators' mismatch while the robot turns
+        // (alpha' and omega then nearly cancel, each much larger than their sum).
+        const double rate_std = std::hypot(rate_noise_, params_.model_rate_relative * *omega);
+        const double fix_std = scale * scale * rate_std / std::abs(lateral);
         const double fix_var = fix_std * fix_std;
         if (estimate_ && has_previous && fix_var > 0.0) {
-          const Pose2 dead = integrate_unicycle(*estimate_, mean_input(previous, s), params_.period);
+          const Pose2 dead =
+              integrate_unicycle(*estimate_, mean_input(previous, s), params_.period);
           const double travel = params_.odometry_noise_std * std::abs(s.u) * params_.period;
           const double prior = variance_ + travel * travel + 1e-12;
           const double k = prior / (prior + fix_var);

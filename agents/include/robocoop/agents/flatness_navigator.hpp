@@ -61,7 +61,8 @@ class FlatnessNavigator {
   const behaviours::Section& executing() const { return current_; }
 
  private:
-  behaviours::PlanningProblem problem(const Inputs& in, double start, const behaviours::Reference& from) const;
+  behaviours::PlanningProblem problem(const Inputs& in, double start,
+                                      const behaviours::Reference& from) const;
   // The guide's aim for the section from `from`, when the planner aims around obstacles.
   std::optional<Eigen::Vector2d> aim(const Inputs& in, const behaviours::Reference& from) const;
   behaviours::Section turn_toward(const Eigen::Vector2d& way) const;
@@ -72,17 +73,18 @@ class FlatnessNavigator {
   // The section executing is a final approach to `goal` that goes on past tau_{k+1}.
   bool final_toward(const Eigen::Vector2d& goal) const;
   // At `at`, within the clearance of an obstacle and facing it: the direction to turn to.
-  std::optional<Eigen::Vector2d> way_out(const Inputs& in, const Eigen::Vector2d& at, const Eigen::Vector2d& way) const;
-  behaviours::PlanOutcome solve(const behaviours::PlanningProblem& p, const behaviours::Section* warm,
-                                PlannerStats& stats) const;
+  std::optional<Eigen::Vector2d> way_out(const Inputs& in, const Eigen::Vector2d& at,
+                                         const Eigen::Vector2d& way) const;
+  behaviours::PlanOutcome solve(const behaviours::PlanningProblem& p,
+                                const behaviours::Section* warm, PlannerStats& stats) const;
 
   RobotConfig config_;
   RobotTiming timing_;
   behaviours::FlatnessPlanner planner_;
   bool started_ = false;
-  double next_start_ = 0.0;  // tau_{k+1}: the start of the section being prepared
-  double plan_at_ = 0.0;     // tau_k + T_c / 2: when the planned step runs
-  bool planned_ = false;     // the planned step of this period is done
+  double next_start_ = 0.0;     // tau_{k+1}: the start of the section being prepared
+  double plan_at_ = 0.0;        // tau_k + T_c / 2: when the planned step runs
+  bool planned_ = false;        // the planned step of this period is done
   behaviours::Reference from_;  // the state at next_start_
   behaviours::Section current_;
   behaviours::Section intuitive_;

@@ -68,6 +68,9 @@ class Robot {
 
  private:
   bool localise(const environment::Measurements& m);
+  bool localise_on_landmark(const environment::Measurements& m);
+  // What to do without a usable pose estimate: seek fixes (mono-landmark), else brake.
+  behaviours::Twist unlocalised(const environment::Measurements& m);
   void receive(const environment::Measurements& m);
   void keep_section(const environment::SwarmMessage& msg);
   void perceive(const environment::Measurements& m);
@@ -87,8 +90,13 @@ class Robot {
 
   behaviours::ReactivePlanner reactive_;
   behaviours::SlidingModeTracker sliding_mode_;
-  std::optional<behaviours::Pose2> dead_reckoning_;  // `localisation: odometry`
-  std::optional<behaviours::Twist> last_odometry_;  // its last reading
+  std::optional<behaviours::Pose2> dead_reckoning_;        // `localisation: odometry`
+  std::optional<behaviours::Twist> last_odometry_;         // its last reading
+  std::optional<behaviours::MonoLandmarkLocaliser> mono_;  // `localisation: mono-landmark`
+  std::optional<behaviours::LandmarkSeek> seek_;           // ... until its estimate settles
+  std::optional<behaviours::EkfBearingLocaliser> ekf_;     // `localisation: ekf-bearing`
+  bool settled_ = false;        // its position std has come down to settle_std
+  bool ready_ = false;          // ... and the robot has since come to rest: the blocks take over
   behaviours::Twist realised_;  // the wheels' input over the last period (odometry)
   behaviours::Twist last_wheels_;
   behaviours::Twist motion_;  // over the last period, from the pose estimates (when broadcasting)
@@ -101,8 +109,8 @@ class Robot {
   std::vector<Eigen::Vector2d> free_points_;      // the same without those on neighbours
   std::vector<behaviours::Disc> neighbour_discs_;
   std::vector<std::uint32_t> nearby_;  // ids of the neighbours that may matter, see receive()
-  std::optional<FlatnessNavigator> navigator_;  // flatness planner (not for followers)
-  std::vector<NeighbourSection> sections_;      // neighbours' intuitive sections, as received
+  std::optional<FlatnessNavigator> navigator_;   // flatness planner (not for followers)
+  std::vector<NeighbourSection> sections_;       // neighbours' intuitive sections, as received
   std::vector<behaviours::Obstacle> obstacles_;  // detected with the last scan
   std::vector<FlatnessNavigator::Notice> notices_;
   PlannerStats planner_stats_;

@@ -10,6 +10,9 @@
 #include "robocoop/behaviours/actuation/energy.hpp"
 #include "robocoop/behaviours/actuation/wheel_loop.hpp"
 #include "robocoop/behaviours/limits.hpp"
+#include "robocoop/behaviours/localisation/ekf_bearing.hpp"
+#include "robocoop/behaviours/localisation/landmark_seek.hpp"
+#include "robocoop/behaviours/localisation/mono_landmark.hpp"
 #include "robocoop/behaviours/models/car_like.hpp"
 #include "robocoop/behaviours/planning/flatness_planner.hpp"
 #include "robocoop/behaviours/planning/reactive_planner.hpp"
@@ -20,7 +23,20 @@ namespace robocoop::agents {
 
 enum class PlannerMethod { reactive, flatness };
 enum class TrackerMethod { kanayama, sliding_mode };
-enum class LocalisationMethod { ground_truth, odometry };
+enum class LocalisationMethod { ground_truth, odometry, mono_landmark, ekf_bearing };
+
+// Localisation from one landmark (`mono-landmark`, `ekf-bearing`): which one, where the robot's
+// map puts it, and each method's settings (docs/localisation.md).
+struct LandmarkLocalisation {
+  std::uint32_t landmark = 0;  // index into the world's landmarks (the bearings' `landmark`)
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  behaviours::MonoLandmarkParams mono;
+  behaviours::EkfBearingParams ekf;
+  // The robot's blocks act once the estimate's position std is at most this (m); until then
+  // it seeks fixes (LandmarkSeek).
+  double settle_std = 0.05;
+  behaviours::LandmarkSeekParams seek;
+};
 
 struct RobotConfig {
   double radius = 0.2;  // m
@@ -35,6 +51,7 @@ struct RobotConfig {
   behaviours::WheelGeometry wheels;
   behaviours::WheelLoopParams wheel_loop;  // the body's wheel-speed loop (simulated bodies)
   LocalisationMethod localisation = LocalisationMethod::ground_truth;
+  LandmarkLocalisation landmark;  // for mono-landmark and ekf-bearing
   PlannerMethod planner = PlannerMethod::reactive;
   behaviours::ReactiveParams reactive;
   behaviours::FlatnessPlannerParams flatness;
@@ -44,9 +61,9 @@ struct RobotConfig {
   // The walls, when the robot knows them (the planner keeps inside): lower-left, upper-right.
   std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> bounds;
   TrackerMethod tracker = TrackerMethod::sliding_mode;
-  behaviours::KanayamaGains kanayama;   // the kanayama tracker, and the sliding mode's nominal law
+  behaviours::KanayamaGains kanayama;  // the kanayama tracker, and the sliding mode's nominal law
   behaviours::SlidingModeGains sliding_mode;  // its switching part
-  behaviours::EnergyModel energy;  // for the robot's own account of the energy it uses
+  behaviours::EnergyModel energy;             // for the robot's own account of the energy it uses
   behaviours::BatteryModel battery;
   // With the energy cost (SaveEnergy), the reactive planner cruises at these fractions of the
   // speed and acceleration limits (docs/strategy.md).
@@ -61,7 +78,8 @@ struct RobotConfig {
 struct RobotTask {
   std::optional<behaviours::Pose2> start;  // the true start, for `localisation: odometry` only
   std::optional<Eigen::Vector2d> goal;
-  std::optional<double> goal_heading;   // rad: arrive facing it (the flatness planner's final approach)
+  std::optional<double>
+      goal_heading;  // rad: arrive facing it (the flatness planner's final approach)
   std::optional<std::uint32_t> leader;  // agent index of the leader, for a follower
   bool follow_nearest = false;          // a follower of the closest robot (the local-leader rule)
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();  // slot in the leader's frame

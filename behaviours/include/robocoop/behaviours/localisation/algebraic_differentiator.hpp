@@ -28,9 +28,9 @@ namespace robocoop::behaviours {
 enum class Quadrature { trapezoidal, simpson };
 
 struct DifferentiatorSpec {
-  int order = 1;       // n: 0 (filtering), 1 or 2
-  int kappa = 0;       // kappa >= 0
-  int mu = 0;          // mu >= 0
+  int order = 1;         // n: 0 (filtering), 1 or 2
+  int kappa = 0;         // kappa >= 0
+  int mu = 0;            // mu >= 0
   double window = 0.3;   // T, s
   double period = 0.01;  // Ts, s (T / Ts is rounded to a whole number of intervals)
   // The delay the estimate is for, as a fraction of T; none: the minimal estimator's xi.

@@ -13,6 +13,7 @@
 // propagated with the odometry instead, and the step reports it. No initial pose is given: until
 // a first non-singular instant there is no estimate at all. docs/localisation.md.
 #include <Eigen/Core>
+#include <cmath>
 #include <deque>
 #include <optional>
 
@@ -22,9 +23,9 @@
 namespace robocoop::behaviours {
 
 struct MonoLandmarkParams {
-  double window = 0.3;    // T, s, of every differentiator
-  double period = 0.02;   // s, one sample per control period
-  int kappa = 0;          // of the differentiators (delay xi T, xi = (kappa + 2)/(kappa + mu + 4))
+  double window = 0.3;   // T, s, of every differentiator
+  double period = 0.02;  // s, one sample per control period
+  int kappa = 0;         // of the differentiators (delay xi T, xi = (kappa + 2)/(kappa + mu + 4))
   int mu = 0;
   Quadrature quadrature = Quadrature::trapezoidal;
   // Singular when |u sin(alpha)| is below this (m/s) or |alpha' + omega| below min_rate (rad/s).
@@ -33,9 +34,17 @@ struct MonoLandmarkParams {
   // The sensors' noise, as their specifications give it: each fix is weighed against the
   // odometry-propagated estimate by their variances (a scalar Kalman update of the position):
   // a fix's radial error is rho delta(alpha') / |alpha' + omega|, and delta(alpha') has the
-  // differentiator's noise gain times the bearing's noise. 0 and 0: every fix is taken as is.
+  // differentiator's noise gain times the bearing's noise. 0, 0 and 0 (model_rate_std): every fix
+  // is taken as is.
   double bearing_noise_std = 0.0;   // rad
   double odometry_noise_std = 0.0;  // relative
+  // What the alpha' estimate may be off by beyond the noise, the estimators being exact only on
+  // polynomials (rad/s): a floor under each fix's variance, so that no single fix is taken as
+  // exact. 0: fixes of noise-free sensors are taken as they are.
+  double model_rate_std = 0.0;
+  // ... and, relative to the turn rate omega, what alpha' + omega may be off by while the robot
+  // turns: the two nearly cancel, and the discrete estimators match only to a few percent.
+  double model_rate_relative = 0.0;
 };
 
 // One period's measurements.
@@ -61,6 +70,9 @@ class MonoLandmarkLocaliser {
 
   double delay() const { return delay_; }  // s, d
   const std::optional<Pose2>& estimate() const { return estimate_; }
+  // The standard deviation of the estimate's position per axis, as the fixes' weighting
+  // tracks it (m); 0 with no noise given (docs/localisation.md).
+  double position_std() const { return std::sqrt(variance_); }
 
  private:
   Eigen::Vector2d landmark_;
@@ -74,7 +86,7 @@ class MonoLandmarkLocaliser {
   double bearing_turns_ = 0.0, compass_turns_ = 0.0;
   std::deque<LandmarkSighting> recent_;  // the last delay_steps_ sightings, oldest first
   std::optional<Pose2> estimate_;
-  double variance_ = 0.0;  // m^2, of the estimate's position (per axis)
+  double variance_ = 0.0;    // m^2, of the estimate's position (per axis)
   double rate_noise_ = 0.0;  // rad/s, of the alpha' estimate
   bool singular_ = false;
 };
