@@ -17,6 +17,7 @@ add_library(robocoop_behaviours
   src/localisation/mono_landmark.cpp
   src/localisation/landmark_seek.cpp
   src/localisation/ekf_bearing.cpp
+  src/perception/scan_obstacles.cpp
   src/communication/neighbour_table.cpp
   src/strategy/strategy_functions.cpp
   src/geometry/shapes.cpp

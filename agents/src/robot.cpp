@@ -280,7 +280,9 @@ void Robot::keep_section(const environment::SwarmMessage& msg) {
 
 void Robot::perceive(const environment::Measurements& m) {
   if (!m.scan_is_new) return;
-  obstacles_ = m.obstacles;
+  // A known map: the file's obstacles around the robot (the simulator looks them up within the
+  // sensor's reach). Without one, what the scan shows, below.
+  if (config_.perception.map_known) obstacles_ = m.obstacles;
   last_ranges_.assign(m.scan.ranges.begin(), m.scan.ranges.end());
   range_max_ = m.scan.range_max;
   // Scan points in the world frame, placed with the pose estimate of the moment of the scan.
@@ -296,6 +298,35 @@ void Robot::perceive(const environment::Measurements& m) {
     if (!(r < scan.range_max)) continue;
     obstacle_points_.emplace_back(p.x + r * dir.x(), p.y + r * dir.y());
   }
+  if (!config_.perception.map_known) perceive_obstacles(m);
+}
+
+void Robot::perceive_obstacles(const environment::Measurements& m) {
+  // The returns on a neighbour, where its messages place it now, are the neighbour's: the
+  // planner keeps clear of it through its messages. They are taken out of the scan (as misses)
+  // before the rest is turned into obstacles.
+  const environment::RangeScan& scan = m.scan;
+  neighbour_discs_.clear();
+  for (const behaviours::NeighbourState& n : neighbours_.all()) {
+    const double age = std::clamp(m.time - n.stamp, 0.0, kMaxExtrapolation);
+    const Pose2 q = behaviours::integrate_unicycle(n.pose, n.twist, age);
+    neighbour_discs_.push_back({{q.x, q.y}, n.radius + kNeighbourMatch});
+  }
+  masked_ranges_.assign(scan.ranges.begin(), scan.ranges.end());
+  const Pose2& p = telemetry_.estimate;
+  for (std::size_t k = 0; k < masked_ranges_.size() && !neighbour_discs_.empty(); ++k) {
+    const double r = masked_ranges_[k];
+    if (!(r < scan.range_max)) continue;
+    const double a = p.theta + scan.angle_min + static_cast<double>(k) * scan.angle_increment;
+    const Eigen::Vector2d hit(p.x + r * std::cos(a), p.y + r * std::sin(a));
+    for (const behaviours::Disc& d : neighbour_discs_)
+      if ((hit - d.center).norm() <= d.radius) masked_ranges_[k] = scan.range_max;
+  }
+  neighbour_discs_.clear();  // plan() fills it afresh
+  const behaviours::ScanView view{
+      scan.angle_min, scan.angle_increment, scan.range_max, masked_ranges_,
+      behaviours::is_full_circle(masked_ranges_.size(), scan.angle_increment)};
+  obstacles_ = behaviours::obstacles_from_scan(view, p, config_.perception.scan);
 }
 
 void Robot::decide(double now) {

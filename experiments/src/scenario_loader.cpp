@@ -196,9 +196,12 @@ void read_landmark(MapReader r, environment::WorldSpec& world, std::set<std::str
       {*id, Eigen::Vector3d((*p)[0], (*p)[1], p->size() == 3 ? (*p)[2] : 0.0)});
 }
 
-environment::WorldSpec read_world(MapReader r) {
+environment::WorldSpec read_world(MapReader r, bool& map_known) {
   environment::WorldSpec world;
   world.bounds = read_bounds(r.map("bounds"));
+  map_known = r.choice("map", "known", {"known", "unknown"},
+                       "whether the robots know the obstacles of this file (known) or only "
+                       "what their range scans show them (unknown; docs/perception.md)") == "known";
   std::set<std::string> ids;
   const auto obstacles = config::list_items(r, "obstacles", false);
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
@@ -361,7 +364,7 @@ void read_localisation(MapReader m, agents::RobotConfig& c,
 }
 
 FamilySpec read_family(MapReader r, const std::string& name, const Timing& timing,
-                       const environment::WorldSpec& world) {
+                       const environment::WorldSpec& world, bool map_known) {
   FamilySpec f;
   f.name = name;
   f.where = r.where();
@@ -415,6 +418,8 @@ FamilySpec read_family(MapReader r, const std::string& name, const Timing& timin
     m.finish();
   }
   read_sensors(r.map("sensors"), f, timing);
+  c.perception.map_known = map_known;
+  c.perception.scan.noise_std = f.sensors.range.noise_std;
   read_localisation(r.map("localisation"), c, f.sensors, world, timing);
   {
     MapReader m = r.map("planner");
@@ -1074,7 +1079,7 @@ Scenario load_root(const std::string& file, const Node& root, config::Overrides&
           ? StopWhen::duration
           : StopWhen::all_goals_reached;
   sc.timing = read_timing(r.map("timing"));
-  sc.world = read_world(r.map("world"));
+  sc.world = read_world(r.map("world"), sc.map_known);
   sc.radio = read_radio(r.map("radio"));
 
   {
@@ -1088,7 +1093,7 @@ Scenario load_root(const std::string& file, const Node& root, config::Overrides&
       MapReader fr(ctx, families, "families", "families");
       for (auto it = families.yaml.begin(); it != families.yaml.end(); ++it) {
         const std::string name = it->first.Scalar();
-        sc.families.push_back(read_family(fr.map(name, "<family>"), name, sc.timing, sc.world));
+        sc.families.push_back(read_family(fr.map(name, "<family>"), name, sc.timing, sc.world, sc.map_known));
       }
     }
   }

@@ -109,13 +109,35 @@ std::optional<double> distance_to_reference(const PoseRow& p) {
   return std::hypot(p.x - *p.x_ref, p.y - *p.y_ref);
 }
 
-std::vector<ErrorCurve> tracking_error_curves(const std::vector<Track>& tracks) {
+// One curve per agent whose errors `error_at` defines somewhere and that `keep` accepts.
+template <class ErrorAt, class Keep>
+std::vector<ErrorCurve> error_curves(const std::vector<Track>& tracks, ErrorAt error_at,
+                                     Keep keep) {
   std::vector<ErrorCurve> out;
   for (std::size_t i = 0; i < tracks.size(); ++i) {
-    ErrorCurve curve = error_curve(i, tracks[i], distance_to_reference);
-    if (!curve.segments.empty()) out.push_back(std::move(curve));
+    ErrorCurve curve = error_curve(i, tracks[i], error_at);
+    if (!curve.segments.empty() && keep(curve)) out.push_back(std::move(curve));
   }
   return out;
+}
+
+std::vector<ErrorCurve> tracking_error_curves(const std::vector<Track>& tracks) {
+  return error_curves(tracks, distance_to_reference, [](const ErrorCurve&) { return true; });
+}
+
+std::optional<double> localisation_error(const PoseRow& p) {
+  if (!p.x_est || !p.y_est) return std::nullopt;
+  return std::hypot(p.x - *p.x_est, p.y - *p.y_est);
+}
+
+// The robots that localise themselves: a ground-truth estimate is the pose, an error of 0
+// throughout, and has no curve.
+std::vector<ErrorCurve> localisation_error_curves(const std::vector<Track>& tracks) {
+  return error_curves(tracks, localisation_error, [](const ErrorCurve& curve) {
+    return std::any_of(curve.segments.begin(), curve.segments.end(), [](const Segment& s) {
+      return std::any_of(s.begin(), s.end(), [](const ErrorSample& e) { return e.e > 0.0; });
+    });
+  });
 }
 
 double median_interval(const Track& track) {
@@ -203,6 +225,8 @@ std::vector<ErrorChart> error_charts(std::span<const PlotAgent> agents,
       tracking_error_curves(tracks));
   add("formation-error", "Formation error: distance from each follower to its slot (m)",
       formation_error_curves(agents, tracks));
+  add("localisation-error", "Localisation error: distance from each robot to its own estimate (m)",
+      localisation_error_curves(tracks));
   return charts;
 }
 

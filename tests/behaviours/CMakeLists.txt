@@ -15,3 +15,6 @@ robocoop_test(test_localisation
   SOURCES test_algebraic_differentiator.cpp test_mono_landmark.cpp test_ekf_bearing.cpp
           test_landmark_seek.cpp
   LIBS robocoop_behaviours)
+
+# Perception: range scans to obstacle estimates (clusters, circle fits, split-and-merge).
+robocoop_test(test_perception SOURCES test_scan_obstacles.cpp LIBS robocoop_behaviours)

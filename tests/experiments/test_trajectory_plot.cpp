@@ -171,6 +171,30 @@ TEST(TrajectoryPlotErrors, TrackingChartHasOneCurvePerRobotWithAReference) {
   EXPECT_EQ(group(svg, "formation-error"), "") << "no robot has a leader";
 }
 
+TEST(TrajectoryPlotErrors, LocalisationChartShowsOnlyRobotsThatEstimateTheirPose) {
+  // R1 on ground truth (its estimate is its pose), R2 estimating 0.5 m off once it has an
+  // estimate (none for the first second), R3 with no estimate at all.
+  const std::vector<PlotAgent> agents = {robot("R1"), robot("R2"), robot("R3")};
+  std::vector<PoseRow> poses;
+  for (int k = 0; k <= 200; ++k) {
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      PoseRow p = pose(k * kDt, i, 0.05 * k, 2.0 * i);
+      if (i == 0) p.x_est = p.x, p.y_est = p.y, p.theta_est = p.theta;
+      if (i == 1 && p.t >= 1.0) p.x_est = p.x + 0.3, p.y_est = p.y + 0.4, p.theta_est = p.theta;
+      poses.push_back(p);
+    }
+  }
+  const std::string svg = svg_of(agents, poses);
+  const std::string chart = group(svg, "localisation-error");
+  ASSERT_FALSE(chart.empty()) << svg;
+  const std::vector<Curve> cs = curves(chart);
+  ASSERT_EQ(robots(cs), (std::vector<std::string>{"R2"}));
+  for (double e : errors(chart, cs[0])) EXPECT_NEAR(e, 0.5, 1e-3);
+  // Without any robot estimating, no chart.
+  for (PoseRow& p : poses) p.x_est = p.x, p.y_est = p.y;
+  EXPECT_EQ(group(svg_of(agents, poses), "localisation-error"), "");
+}
+
 TEST(TrajectoryPlotErrors, ConstantOffsetFromTheReferenceIsDrawnAtThatDistance) {
   const std::vector<PlotAgent> agents = {robot("R1")};
   std::vector<PoseRow> poses;

@@ -74,6 +74,8 @@ class Robot {
   void receive(const environment::Measurements& m);
   void keep_section(const environment::SwarmMessage& msg);
   void perceive(const environment::Measurements& m);
+  // Without a known map: the obstacles from the scan (Perception, docs/perception.md).
+  void perceive_obstacles(const environment::Measurements& m);
   void decide(double now);
   bool plan(double now);
   behaviours::Twist track();
@@ -112,6 +114,7 @@ class Robot {
   std::optional<FlatnessNavigator> navigator_;   // flatness planner (not for followers)
   std::vector<NeighbourSection> sections_;       // neighbours' intuitive sections, as received
   std::vector<behaviours::Obstacle> obstacles_;  // detected with the last scan
+  std::vector<double> masked_ranges_;            // the last scan without neighbours' returns
   std::vector<FlatnessNavigator::Notice> notices_;
   PlannerStats planner_stats_;
 

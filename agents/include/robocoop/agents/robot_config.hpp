@@ -14,6 +14,7 @@
 #include "robocoop/behaviours/localisation/landmark_seek.hpp"
 #include "robocoop/behaviours/localisation/mono_landmark.hpp"
 #include "robocoop/behaviours/models/car_like.hpp"
+#include "robocoop/behaviours/perception/scan_obstacles.hpp"
 #include "robocoop/behaviours/planning/flatness_planner.hpp"
 #include "robocoop/behaviours/planning/reactive_planner.hpp"
 #include "robocoop/behaviours/tracking/kanayama.hpp"
@@ -38,6 +39,14 @@ struct LandmarkLocalisation {
   behaviours::LandmarkSeekParams seek;
 };
 
+// Where the robot's obstacles come from (the world's `map:`): a known map gives it the file's
+// obstacles around it; without one it estimates them from its range scan alone
+// (docs/perception.md).
+struct PerceptionConfig {
+  bool map_known = true;
+  behaviours::ScanPerceptionParams scan;
+};
+
 struct RobotConfig {
   double radius = 0.2;  // m
   // The radius of the disc the flatness planner keeps clear of obstacles and other robots: a
@@ -52,6 +61,7 @@ struct RobotConfig {
   behaviours::WheelLoopParams wheel_loop;  // the body's wheel-speed loop (simulated bodies)
   LocalisationMethod localisation = LocalisationMethod::ground_truth;
   LandmarkLocalisation landmark;  // for mono-landmark and ekf-bearing
+  PerceptionConfig perception;
   PlannerMethod planner = PlannerMethod::reactive;
   behaviours::ReactiveParams reactive;
   behaviours::FlatnessPlannerParams flatness;

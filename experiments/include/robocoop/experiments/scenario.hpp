@@ -71,6 +71,7 @@ struct Scenario {
   StopWhen stop_when = StopWhen::all_goals_reached;
   Timing timing;
   environment::WorldSpec world;
+  bool map_known = true;  // world.map: the robots know the file's obstacles (else: perceive them)
   environment::RadioConfig radio;
   std::vector<FamilySpec> families;
   std::vector<AgentSpec> agents;
