@@ -1,5 +1,6 @@
 #include "robocoop/behaviours/localisation/mono_landmark.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -130,8 +131,11 @@ MonoLandmarkStep MonoLandmarkLocaliser::step(const LandmarkSighting& raw) {
       if (estimate_ && rate_noise_ > 0.0) {
         const double r = (landmark_ - Eigen::Vector2d(estimate_->x, estimate_->y)).norm();
         if (r > 0.0) {
+          // A fix further than that is clamped to it: a bounded step toward it, which a run of
+          // such fixes still takes all the way (r is then far off), rather than the raw 1 / q,
+          // whose noise is neither symmetric nor bounded.
           scale = r;
-          if (std::abs(1.0 - r * q) < 0.5) rho = r * (2.0 - r * q);
+          rho = r * (2.0 - std::clamp(r * q, 0.5, 1.5));
         }
       }
       if (std::isfinite(rho) && rho > 0.0) {
