@@ -70,7 +70,9 @@ Robot::Robot(std::uint32_t index, const RobotConfig& config, const RobotTask& ta
     navigator_.emplace(config, timing);
   if (config.localisation == LocalisationMethod::mono_landmark) {
     mono_.emplace(config.landmark.position, config.landmark.mono);
-    seek_.emplace(config.landmark.seek);
+    behaviours::LandmarkSeekParams seek = config.landmark.seek;
+    seek.turns_in_place = !config.car_like;
+    seek_.emplace(seek);
   }
 }
 

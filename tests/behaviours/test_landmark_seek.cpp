@@ -78,6 +78,17 @@ TEST(LandmarkSeek, BlockedTurnsToCircleTheOtherWay) {
   EXPECT_GT(seek.command(-abeam_left, false, limits).v, 0.0);  // the other side abeam: drives
 }
 
+TEST(LandmarkSeek, ACarDrivesFromTheStart) {
+  // It cannot turn in place: it steers toward abeam while driving.
+  LandmarkSeekParams params;
+  params.turns_in_place = false;
+  LandmarkSeek seek(params);
+  const Twist u = seek.command(0.3, false, {});
+  EXPECT_GT(u.v, 0.0);
+  EXPECT_LT(u.w, 0.0);
+  EXPECT_EQ(seek.command(0.3, true, {}).v, 0.0);  // blocked: it stops
+}
+
 TEST(LandmarkSeek, NoBearingNoMotion) {
   LandmarkSeek seek({});
   const Twist u = seek.command(std::numeric_limits<double>::quiet_NaN(), false, {});

@@ -113,6 +113,26 @@ TEST(LocalisationRuns, EkfBearingOnTheSameScenario) {
   for (const PoseRow& p : ekf.rows.poses_) ASSERT_TRUE(p.x_est.has_value());  // from the start
 }
 
+TEST(LocalisationRuns, ACarFindsItsPoseWithoutTurningInPlace) {
+  const Outcome o = run_support::run_recorded(load_scenario_text(R"(robocoop: 1
+name: car-landmark
+duration: 60
+world: { landmarks: [ { id: L1, position: [5, 3] } ] }
+families:
+  Car:
+    model: car-like
+    wheelbase: 0.3
+    limits: { steer_max: 0.6 }
+    sensors: { bearing: { noise_std: 0.002 }, compass: { noise_std: 0.002 }, odometry: { noise_std: 0.005 } }
+    localisation: { method: mono-landmark, window: 0.5 }
+agents: [ { id: C1, family: Car, pose: [0, 0, 0], goal: [10, 0] } ]
+)",
+                                                                 "car-landmark.yaml"));
+  EXPECT_EQ(o.metric("goals_reached"), 1.0);
+  EXPECT_LT(o.metric("localisation_rmse_m"), 0.1);
+  EXPECT_EQ(events_of(o, "localisation_settled", 0).size(), 1u);
+}
+
 TEST(LocalisationRuns, GroundTruthHasNoLocalisationMetric) {
   const Outcome o = run_support::run_shipped("swap-8.yaml", {"duration=5"});
   EXPECT_FALSE(o.result.metric("localisation_rmse_m").has_value());

@@ -31,7 +31,7 @@ Twist LandmarkSeek::command(double bearing, bool blocked, const MotionLimits& li
   // Hysteresis: start driving once well aligned, turn in place again only when far off.
   if (turning_ && std::abs(offset) <= 0.5 * params_.aligned) turning_ = false;
   if (!turning_ && std::abs(offset) > params_.aligned * 3.0) turning_ = true;
-  if (turning_ || blocked) return {0.0, w};
+  if (blocked || (turning_ && params_.turns_in_place)) return {0.0, w};
   return {std::min(params_.speed, limits.v_max), w};
 }
 

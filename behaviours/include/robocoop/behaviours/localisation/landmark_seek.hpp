@@ -19,6 +19,9 @@ struct LandmarkSeekParams {
   double aligned = 0.15;   // rad: further from abeam, turn in place first
   double clearance = 0.4;  // m beyond the robot's radius that must be free ahead to drive
   double ahead = 1.0;      // rad, half-width of the sector "ahead"
+  // A car cannot turn in place: it drives at `speed` from the start and steers (within its
+  // curvature bound, which the robot's actuation applies) to bring the landmark abeam.
+  bool turns_in_place = true;
 };
 
 // Whether a scan (beam k at angle_min + k increment, robot frame) has a return closer than
