@@ -20,7 +20,10 @@ add_library(robocoop_experiments
   src/database.cpp
   src/summary.cpp
   src/trajectory_plot.cpp
+  src/batch_plan.cpp
+  src/batch_runner.cpp
   src/cli/cli.cpp
+  src/cli/batch_command.cpp
   src/cli/run_command.cpp
   src/cli/check_command.cpp
 )

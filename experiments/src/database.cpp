@@ -75,6 +75,8 @@ class Statement {
     const unsigned char* s = sqlite3_column_text(stmt_, col);
     return s ? reinterpret_cast<const char*>(s) : "";
   }
+  std::int64_t int64(int col) { return sqlite3_column_int64(stmt_, col); }
+  void reset() { sqlite3_reset(stmt_); }
 
  private:
   sqlite3* db_;
@@ -82,24 +84,29 @@ class Statement {
 };
 
 // Commits on success, rolls back when an exception leaves the scope.
+// A transaction, or, inside one, a savepoint: a run's rows can be written by the same calls
+// alone (each call its own transaction) or together (one transaction for the whole run).
 class Transaction {
  public:
-  explicit Transaction(Database& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
+  explicit Transaction(Database& db) : db_(db), nested_(sqlite3_get_autocommit(db.handle()) == 0) {
+    db_.exec(nested_ ? "SAVEPOINT nested" : "BEGIN IMMEDIATE");
+  }
   ~Transaction() {
     if (!committed_) {
       try {
-        db_.exec("ROLLBACK");
+        db_.exec(nested_ ? "ROLLBACK TO nested; RELEASE nested" : "ROLLBACK");
       } catch (const DatabaseError&) {
       }
     }
   }
   void commit() {
-    db_.exec("COMMIT");
+    db_.exec(nested_ ? "RELEASE nested" : "COMMIT");
     committed_ = true;
   }
 
  private:
   Database& db_;
+  bool nested_;
   bool committed_ = false;
 };
 
@@ -278,6 +285,56 @@ void Database::finish_run(std::int64_t run, std::span<const MetricRow> metrics,
       .bind_text_or_null(4, error)
       .bind(5, run)
       .step();
+  tx.commit();
+}
+
+std::optional<std::int64_t> Database::find_experiment(const std::string& name,
+                                                      const std::string& kind,
+                                                      const std::string& plan) {
+  Statement s(db_,
+              "SELECT id FROM experiments WHERE name=? AND kind=? AND plan=? ORDER BY id DESC "
+              "LIMIT 1");
+  s.bind(1, name).bind(2, kind).bind(3, plan);
+  if (!s.row()) return std::nullopt;
+  return s.int64(0);
+}
+
+std::vector<RunState> Database::ensure_runs(std::int64_t experiment,
+                                            std::span<const PlannedRun> runs) {
+  Transaction tx(*this);
+  Statement insert(db_,
+                   "INSERT OR IGNORE INTO runs(experiment_id, scenario, seed, params, status) "
+                   "VALUES(?,?,?,?,'pending')");
+  Statement select(db_,
+                   "SELECT id, status FROM runs WHERE experiment_id=? AND params=? AND seed=?");
+  std::vector<RunState> out;
+  out.reserve(runs.size());
+  for (const PlannedRun& r : runs) {
+    const auto seed = static_cast<std::int64_t>(r.seed);
+    insert.bind(1, experiment).bind(2, r.scenario).bind(3, seed).bind(4, r.params_json).step();
+    select.bind(1, experiment).bind(2, r.params_json).bind(3, seed);
+    if (!select.row()) throw DatabaseError("a run row went missing");
+    out.push_back({select.int64(0), select.text(1)});
+    select.reset();
+  }
+  tx.commit();
+  return out;
+}
+
+void Database::write_run(const RecordedRun& r) {
+  Transaction tx(*this);
+  // Whatever an earlier attempt left (none when it was killed: its rows were never committed).
+  for (const char* table : {"agents", "metrics", "poses", "decisions", "events"})
+    exec(std::string("DELETE FROM ") + table + " WHERE run_id=" + std::to_string(r.run));
+  add_agents(r.run, r.agents);
+  add_poses(r.run, r.poses, r.agent_ids);
+  add_events(r.run, r.events, r.agent_ids);
+  add_decisions(r.run, r.decisions, r.agent_ids);
+  Statement(db_, "UPDATE runs SET started_at=? WHERE id=?")
+      .bind(1, r.started_at)
+      .bind(2, r.run)
+      .step();
+  finish_run(r.run, r.metrics, r.status, r.wall_s, r.error);
   tx.commit();
 }
 

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "../sqlite_rows.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -66,25 +68,8 @@ class Cli : public ::testing::Test {
   fs::path dir_;
 };
 
-// All rows of a query, each row its columns joined by '|'.
 std::vector<std::string> rows(const fs::path& db, const std::string& sql) {
-  sqlite3* h = nullptr;
-  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sqlite3_errmsg(h);
-  std::vector<std::string> out;
-  while (st && sqlite3_step(st) == SQLITE_ROW) {
-    std::string row;
-    for (int c = 0; c < sqlite3_column_count(st); ++c) {
-      const unsigned char* t = sqlite3_column_text(st, c);
-      if (c) row += '|';
-      row += t ? reinterpret_cast<const char*>(t) : "NULL";
-    }
-    out.push_back(row);
-  }
-  sqlite3_finalize(st);
-  sqlite3_close(h);
-  return out;
+  return robocoop::test_support::sqlite_rows(db.string(), sql);
 }
 
 std::string one(const fs::path& db, const std::string& sql) {
@@ -156,7 +141,8 @@ std::vector<std::string> content(const fs::path& db) {
        {"SELECT t, agent, x, y, theta, v, w, x_est, y_est, theta_est, x_ref, y_ref FROM poses "
         "ORDER BY rowid",
         "SELECT t, agent, kind, detail FROM events ORDER BY rowid",
-        "SELECT name, value FROM metrics WHERE name NOT IN ('wall_s', 'realtime_factor', 'planner_ms_p50', "
+        "SELECT name, value FROM metrics WHERE name NOT IN ('wall_s', 'realtime_factor', "
+        "'planner_ms_p50', "
         "'planner_ms_p99') "
         "ORDER BY name"}) {
     for (std::string& r : rows(db, std::string(sql))) all.push_back(std::move(r));
@@ -396,6 +382,87 @@ TEST_F(Cli, EveryShippedScenarioChecks) {
     const Outcome o = robocoop("check " + entry.path().string());
     EXPECT_EQ(o.status, 0) << entry.path() << "\n" << o.err;
   }
+}
+
+// Batches: a plan into one database, -j, a kill -9 and a resume, bad plans, failures.
+
+std::string batch_plan(const std::string& name, const std::string& body) {
+  return "robocoop-batch: 1\nname: " + name + "\nscenario: " + kTriangle + "\n" + body;
+}
+
+TEST_F(Cli, BatchRunsAPlanAndResumesAfterKill9) {
+  const fs::path plan =
+      write("p.yaml", batch_plan("tri",
+                                 "seeds: { from: 1, count: 6 }\n"
+                                 "sweep: { families.Leader.limits.v_max: [0.3, 0.35, 0.4, 0.45] }\n"
+                                 "record: { every: 0.5 }\n"));
+  const fs::path db = path("b.sqlite");
+  // Killed at once, mid-batch: whatever was committed is whole.
+  const std::string cmd = kBinary + " batch " + plan.string() + " --db " + db.string() +
+                          " -j 2 >/dev/null 2>&1 & pid=$!; sleep 0.7; kill -9 $pid; wait $pid";
+  std::system(cmd.c_str());
+  ASSERT_TRUE(fs::exists(db));
+  EXPECT_EQ(one(db, "PRAGMA integrity_check"), "ok");
+  const int before = std::stoi(one(db, "SELECT count(*) FROM runs WHERE status='done'"));
+  EXPECT_LT(before, 24) << "the kill came after the end: this machine is faster than the test";
+  // A done run has its metrics; nothing else has any.
+  EXPECT_EQ(
+      one(db,
+          "SELECT count(*) FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.status != 'done'"),
+      "0");
+  const Outcome o = robocoop("batch " + plan.string() + " --db " + db.string() + " -j 2 --resume");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.err, "") << "no progress line when stderr is not a terminal";
+  EXPECT_NE(o.out.find(std::to_string(before) + " already done"), std::string::npos) << o.out;
+  EXPECT_EQ(one(db, "SELECT count(*) FROM runs"), "24");
+  EXPECT_EQ(one(db, "SELECT count(*) FROM runs WHERE status='done'"), "24");
+  EXPECT_EQ(one(db, "SELECT count(DISTINCT params || seed) FROM runs"), "24");
+  EXPECT_EQ(one(db, "SELECT count(*) FROM experiments WHERE kind='batch'"), "1");
+  EXPECT_EQ(one(db, "SELECT count(DISTINCT run_id) FROM metrics"), "24");
+  EXPECT_EQ(one(db, "PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(robocoop("check " + plan.string()).status, 0);
+}
+
+TEST_F(Cli, BatchBadPlanWritesNothingAndSaysWhere) {
+  const fs::path plan =
+      write("bad.yaml", batch_plan("bad", "seeds: [1]\nsweep: { radio.loss: [0.1, 2.0] }\n"));
+  const Outcome o = robocoop("batch " + plan.string() + " --db " + path("b.sqlite").string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find(plan.string() + ":5:"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(path("b.sqlite")));
+  EXPECT_EQ(robocoop("check " + plan.string()).status, 2);
+  const fs::path good = write("good.yaml", batch_plan("good", "seeds: [1]\n"));
+  EXPECT_EQ(
+      robocoop("batch " + good.string() + " --db " + path("b.sqlite").string() + " --shard 2/2")
+          .status,
+      2);
+  EXPECT_FALSE(fs::exists(path("b.sqlite")));
+}
+
+TEST_F(Cli, BatchWithFailedRunsExitsOne) {
+  const fs::path plan = write("t.yaml", batch_plan("slow", "seeds: [1, 2]\ntimeout: 0.001\n"));
+  const Outcome o = robocoop("batch " + plan.string() + " --db " + path("b.sqlite").string());
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_EQ(one(path("b.sqlite"), "SELECT count(*) FROM runs WHERE status='failed'"), "2");
+}
+
+TEST_F(Cli, BatchShardsFromSlurm) {
+  const fs::path plan =
+      write("s.yaml", batch_plan("s",
+                                 "seeds: { from: 1, count: 5 }\nrecord: { poses: false }\n"
+                                 "sweep: { duration: [2] }\n"));
+  for (int k = 0; k < 2; ++k) {
+    const std::string cmd = "SLURM_ARRAY_TASK_ID=" + std::to_string(k) +
+                            " SLURM_ARRAY_TASK_COUNT=2 " + kBinary + " batch " + plan.string() +
+                            " --db " + path("s" + std::to_string(k) + ".sqlite").string() +
+                            " --quiet";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+  }
+  EXPECT_EQ(rows(path("s0.sqlite"), "SELECT seed FROM runs ORDER BY seed"),
+            (std::vector<std::string>{"1", "3", "5"}));
+  EXPECT_EQ(rows(path("s1.sqlite"), "SELECT seed FROM runs ORDER BY seed"),
+            (std::vector<std::string>{"2", "4"}));
+  EXPECT_EQ(one(path("s1.sqlite"), "SELECT count(*) FROM poses"), "0");
 }
 
 }  // namespace

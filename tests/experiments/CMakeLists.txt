@@ -28,3 +28,4 @@ robocoop_test(test_car_like_runs SOURCES test_car_like_runs.cpp LIBS robocoop_ex
 # Localisation in whole runs: odometry dead reckoning, its drift, the localisation metric.
 robocoop_test(test_localisation_runs SOURCES test_localisation_runs.cpp LIBS robocoop_experiments)
 robocoop_test(test_perception_runs SOURCES test_perception_runs.cpp LIBS robocoop_experiments)
+robocoop_test(test_batch SOURCES test_batch.cpp LIBS robocoop_experiments SQLite::SQLite3 nlohmann_json::nlohmann_json)

@@ -1,9 +1,11 @@
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <set>
 
 #include "commands.hpp"
+#include "robocoop/experiments/batch.hpp"
 #include "robocoop/experiments/ioda_files.hpp"
 #include "robocoop/experiments/scenario.hpp"
 #include "robocoop/interactions/robot_library.hpp"
@@ -138,6 +140,18 @@ int check_ioda_files(const std::vector<std::pair<std::string, std::string>>& fil
   return 0;
 }
 
+// A YAML file whose first key is `robocoop-batch` (a plan, DESIGN.md §7), not a scenario.
+bool is_batch_plan(const std::string& file) {
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t at = line.find_first_not_of(" \t");
+    if (at == std::string::npos || line[at] == '#') continue;
+    return line.compare(at, 15, "robocoop-batch:") == 0;
+  }
+  return false;
+}
+
 }  // namespace
 
 int check_command(const CheckArgs& args) {
@@ -174,6 +188,12 @@ int check_command(const CheckArgs& args) {
             {file, 1, 1},
             "unknown kind of file '" + ext +
                 "': .yaml (scenario), .interactions, .matrix, or --as interactions|matrix");
+      if (is_batch_plan(file)) {
+        const BatchPlan plan = load_batch_plan(file);
+        std::printf("%s: ok (batch plan '%s', %zu runs of %s)\n", file.c_str(), plan.name.c_str(),
+                    plan.runs.size(), plan.scenario_file.c_str());
+        continue;
+      }
       SettingsLog log;
       LoadOptions options;
       options.log = args.explain ? &log : nullptr;

@@ -27,6 +27,23 @@ int run_cli(int argc, char** argv) {
       ->check(CLI::Range(1, 256));
   run_cmd->add_flag("--quiet", run.quiet, "do not print the summary table");
 
+  cli::BatchArgs batch;
+  CLI::App* batch_cmd = app.add_subcommand(
+      "batch", "run a batch plan (seeds x sweep) into one database, several runs at a time");
+  batch_cmd->add_option("plan", batch.plan, "batch plan file (YAML, robocoop-batch: 1)")
+      ->required();
+  batch_cmd->add_option("--db", batch.db, "SQLite results database (created, or appended to)")
+      ->required();
+  batch_cmd->add_option("-j,--jobs", batch.jobs, "runs at a time (default: the number of cores)")
+      ->check(CLI::Range(1, 1024));
+  batch_cmd->add_option("--shard", batch.shard,
+                        "K/N: only every N-th run, from the K-th (0 <= K < N); default from "
+                        "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set");
+  batch_cmd->add_flag("--resume", batch.resume,
+                      "continue this plan's latest batch in the database: run only what is not "
+                      "done");
+  batch_cmd->add_flag("--quiet", batch.quiet, "no progress line, no summary");
+
   cli::CheckArgs check;
   CLI::App* check_cmd =
       app.add_subcommand("check", "validate scenario files; --explain prints every setting");
@@ -55,6 +72,7 @@ int run_cli(int argc, char** argv) {
   }
   if (run_cmd->parsed()) return cli::run_command(run);
   if (check_cmd->parsed()) return cli::check_command(check);
+  if (batch_cmd->parsed()) return cli::batch_command(batch);
   return 2;
 }
 

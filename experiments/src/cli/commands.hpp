@@ -25,4 +25,14 @@ struct CheckArgs {
 };
 int check_command(const CheckArgs& args);
 
+struct BatchArgs {
+  std::string plan;
+  std::string db;
+  int jobs = 0;       // 0: the number of cores
+  std::string shard;  // K/N
+  bool resume = false;
+  bool quiet = false;
+};
+int batch_command(const BatchArgs& args);
+
 }  // namespace robocoop::experiments::cli

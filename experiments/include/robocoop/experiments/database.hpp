@@ -2,6 +2,7 @@
 // The results database: SQLite, schema version 1 of DESIGN.md §8, WAL mode. Each run is
 // written in its own transactions; its row says `done` only once all its rows are committed.
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,32 @@ struct AgentRow {
   std::string agent;
   std::string family;
   std::string model;
+};
+
+// A run a batch plans: its row is created `pending` once, and found again on resume.
+struct PlannedRun {
+  std::string scenario;
+  std::uint64_t seed = 0;
+  std::string params_json;
+};
+struct RunState {
+  std::int64_t id = 0;
+  std::string status;
+};
+
+// Everything one run recorded, written at once (batches).
+struct RecordedRun {
+  std::int64_t run = 0;
+  std::vector<std::string> agent_ids;
+  std::vector<AgentRow> agents;
+  std::vector<PoseRow> poses;
+  std::vector<EventRow> events;
+  std::vector<DecisionRow> decisions;
+  std::vector<MetricRow> metrics;
+  std::string status;  // done | failed
+  std::string error;
+  std::string started_at;
+  double wall_s = 0.0;
 };
 
 class Database {
@@ -50,6 +77,15 @@ class Database {
   // Writes the metrics and marks the run `done` (or `failed` with `error`), in one transaction.
   void finish_run(std::int64_t run, std::span<const MetricRow> metrics, const std::string& status,
                   double wall_s, const std::string& error);
+
+  // The latest experiment of that name, kind and plan text.
+  std::optional<std::int64_t> find_experiment(const std::string& name, const std::string& kind,
+                                              const std::string& plan);
+  // The rows of `runs` (created `pending` where absent, UNIQUE(experiment_id, params, seed)),
+  // in their order, with their status; in one transaction.
+  std::vector<RunState> ensure_runs(std::int64_t experiment, std::span<const PlannedRun> runs);
+  // A run's rows, metrics and status in one transaction (replacing any earlier attempt's).
+  void write_run(const RecordedRun& run);
 
   void exec(const std::string& sql);
   sqlite3* handle() { return db_; }

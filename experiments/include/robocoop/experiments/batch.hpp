@@ -1,0 +1,79 @@
+#pragma once
+// Batch experiments (DESIGN.md §7): a plan file names a scenario, seeds and a cartesian sweep
+// over paths into the scenario; every combination is one run. Runs go to one database, several
+// at a time, with a single writer; a run's rows commit with its `done`, so a batch killed at any
+// moment resumes without losing or repeating a finished run (`UNIQUE(experiment_id, params,
+// seed)`). docs/batch.md.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "robocoop/experiments/scenario.hpp"
+
+namespace robocoop::experiments {
+
+// One run of a plan: its scenario, loaded and validated with the sweep point applied.
+struct BatchRun {
+  std::size_t index = 0;  // in the plan's order: sweep points (first key slowest), then seeds
+  std::uint64_t seed = 0;
+  std::string params_json;  // the sweep point, as runs.params
+  Scenario scenario;
+};
+
+struct BatchPlan {
+  std::string file;
+  std::string text;  // the plan as written (experiments.plan)
+  std::string name;
+  std::string scenario_file;  // resolved against the plan's folder
+  bool record_poses = true;
+  double timeout_s = 0.0;  // wall seconds per run; 0: none
+  std::vector<BatchRun> runs;
+};
+
+// Reads and validates a plan and every run it makes, before anything runs. Throws InputError
+// with every problem located in the plan (a sweep value that the scenario refuses is reported
+// where the plan gives it) or in the scenario.
+BatchPlan load_batch_plan(const std::string& file);
+
+// Every N-th run, from the K-th (0 <= K < N): `--shard K/N`, or a Slurm array's
+// SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.
+struct Shard {
+  std::size_t index = 0;
+  std::size_t count = 1;
+  bool selects(std::size_t run) const { return run % count == index; }
+};
+// "K/N"; nullopt when it is not that with 0 <= K < N.
+std::optional<Shard> parse_shard(const std::string& text);
+
+struct BatchProgress {
+  std::size_t total = 0;  // runs this invocation is to do
+  std::size_t done = 0;
+  std::size_t failed = 0;
+  double elapsed_s = 0.0;
+};
+
+struct BatchOptions {
+  int jobs = 1;  // runs at a time
+  Shard shard;
+  bool resume = false;  // continue the latest batch of this plan in the database
+  // Called by the writer after each run is recorded (and once at the start).
+  std::function<void(const BatchProgress&)> progress;
+};
+
+struct BatchOutcome {
+  std::int64_t experiment = 0;
+  std::size_t selected = 0;  // runs of the plan in this shard
+  std::size_t skipped = 0;   // of those, already done (resume)
+  std::size_t done = 0;
+  std::size_t failed = 0;
+};
+
+// Runs the plan's selected runs into the database at `db_path` (created if absent). Throws
+// DatabaseError when the database cannot be used.
+BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
+                       const BatchOptions& options);
+
+}  // namespace robocoop::experiments

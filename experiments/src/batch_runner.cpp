@@ -1,0 +1,153 @@
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "robocoop/experiments/batch.hpp"
+#include "robocoop/experiments/database.hpp"
+#include "robocoop/experiments/runner.hpp"
+
+namespace robocoop::experiments {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A run's rows, kept in memory until the writer commits them with its `done`.
+class Collector final : public RunSink {
+ public:
+  explicit Collector(RecordedRun& out, bool keep_poses) : out_(out), keep_poses_(keep_poses) {}
+  void poses(std::span<const PoseRow> rows) override {
+    if (keep_poses_) out_.poses.insert(out_.poses.end(), rows.begin(), rows.end());
+  }
+  void events(std::span<const EventRow> rows) override {
+    out_.events.insert(out_.events.end(), rows.begin(), rows.end());
+  }
+  void decisions(std::span<const DecisionRow> rows) override {
+    out_.decisions.insert(out_.decisions.end(), rows.begin(), rows.end());
+  }
+
+ private:
+  RecordedRun& out_;
+  bool keep_poses_;
+};
+
+// Physics steps between two looks at the wall clock.
+constexpr int kTimeoutCheck = 256;
+
+RecordedRun execute(const BatchRun& run, std::int64_t id, const BatchPlan& plan) {
+  RecordedRun out;
+  out.run = id;
+  out.started_at = utc_now_iso8601();
+  const Scenario& sc = run.scenario;
+  for (const AgentSpec& a : sc.agents) {
+    out.agent_ids.push_back(a.id);
+    out.agents.push_back({a.id, sc.families[a.family].name, sc.families[a.family].model});
+  }
+  const Clock::time_point start = Clock::now();
+  try {
+    Collector collector(out, plan.record_poses);
+    RunOptions options;
+    options.sink = &collector;
+    Simulation sim(sc, options);
+    for (int k = 0; sim.step(); ++k) {
+      if (plan.timeout_s > 0.0 && k % kTimeoutCheck == 0 &&
+          std::chrono::duration<double>(Clock::now() - start).count() > plan.timeout_s)
+        throw std::runtime_error("timeout: the run took longer than " +
+                                 std::to_string(plan.timeout_s) + " s (wall)");
+    }
+    const RunResult result = sim.finish();
+    out.metrics = result.metrics;
+    out.status = "done";
+    out.wall_s = result.wall_s;
+  } catch (const std::exception& e) {
+    // A failed run keeps only its failure: its partial rows would be mistaken for results.
+    out.poses.clear();
+    out.events.clear();
+    out.decisions.clear();
+    out.metrics.clear();
+    out.status = "failed";
+    out.error = e.what();
+    out.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  }
+  return out;
+}
+
+}  // namespace
+
+BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
+                       const BatchOptions& options) {
+  const std::filesystem::path parent = std::filesystem::path(db_path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  Database db(db_path);
+  BatchOutcome outcome;
+  std::optional<std::int64_t> experiment;
+  if (options.resume) experiment = db.find_experiment(plan.name, "batch", plan.text);
+  if (!experiment) experiment = db.add_experiment(plan.name, "batch", plan.text);
+  outcome.experiment = *experiment;
+
+  std::vector<const BatchRun*> selected;
+  std::vector<PlannedRun> planned;
+  for (const BatchRun& r : plan.runs) {
+    if (!options.shard.selects(r.index)) continue;
+    selected.push_back(&r);
+    planned.push_back({plan.scenario_file, r.seed, r.params_json});
+  }
+  outcome.selected = selected.size();
+  const std::vector<RunState> states = db.ensure_runs(*experiment, planned);
+  std::vector<std::pair<const BatchRun*, std::int64_t>> todo;
+  for (std::size_t i = 0; i < selected.size(); ++i) {
+    if (states[i].status == "done")
+      ++outcome.skipped;
+    else
+      todo.emplace_back(selected[i], states[i].id);
+  }
+
+  // Workers run; this thread alone writes, each run in one transaction.
+  std::mutex mutex;
+  std::condition_variable ready;
+  std::deque<RecordedRun> finished;
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i = next++; i < todo.size(); i = next++) {
+      RecordedRun r = execute(*todo[i].first, todo[i].second, plan);
+      {
+        std::lock_guard lock(mutex);
+        finished.push_back(std::move(r));
+      }
+      ready.notify_one();
+    }
+  };
+  const Clock::time_point start = Clock::now();
+  BatchProgress progress{todo.size(), 0, 0, 0.0};
+  if (options.progress) options.progress(progress);
+  const std::size_t jobs =
+      std::clamp<std::size_t>(static_cast<std::size_t>(std::max(1, options.jobs)), 1,
+                              std::max<std::size_t>(1, todo.size()));
+  std::vector<std::jthread> workers;
+  for (std::size_t j = 0; j < jobs; ++j) workers.emplace_back(work);
+  for (std::size_t written = 0; written < todo.size(); ++written) {
+    RecordedRun r;
+    {
+      std::unique_lock lock(mutex);
+      ready.wait(lock, [&] { return !finished.empty(); });
+      r = std::move(finished.front());
+      finished.pop_front();
+    }
+    db.write_run(r);
+    if (r.status == "done")
+      ++outcome.done;
+    else
+      ++outcome.failed;
+    progress.done = outcome.done + outcome.failed;
+    progress.failed = outcome.failed;
+    progress.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
+    if (options.progress) options.progress(progress);
+  }
+  return outcome;
+}
+
+}  // namespace robocoop::experiments

@@ -1,0 +1,252 @@
+// Batch plans and batches: sweep expansion in order, errors located in the plan, shards that
+// partition the runs, resume after a crash without loss or duplicates, failed runs recorded,
+// results independent of the number of jobs.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "robocoop/experiments/batch.hpp"
+#include "robocoop/experiments/database.hpp"
+#include "../sqlite_rows.hpp"
+
+namespace robocoop::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kScenario = R"(robocoop: 1
+name: short
+duration: 15
+families:
+  Robot: { limits: { v_max: 0.5 } }
+agents:
+  - { id: R1, family: Robot, pose: [0, 0, 0], goal: [2, 0] }
+  - { id: R2, family: Robot, pose: [0, 2, 0], goal: [2, 2] }
+)";
+
+class Batch : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("robocoop-batch-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "scenarios");
+    std::ofstream(dir_ / "scenarios" / "short.yaml") << kScenario;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string plan(const std::string& body) const {
+    const fs::path p = dir_ / "plan.yaml";
+    std::ofstream(p) << "robocoop-batch: 1\nname: sweep\nscenario: scenarios/short.yaml\n" << body;
+    return p.string();
+  }
+  std::string db() const { return (dir_ / "out" / "b.sqlite").string(); }
+  fs::path dir_;
+};
+
+std::vector<std::string> query(const std::string& db, const std::string& sql) {
+  return test_support::sqlite_rows(db, sql);
+}
+
+void exec(const std::string& db, const std::string& sql) {
+  sqlite3* h = nullptr;
+  sqlite3_open(db.c_str(), &h);
+  char* err = nullptr;
+  EXPECT_EQ(sqlite3_exec(h, sql.c_str(), nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+  sqlite3_free(err);
+  sqlite3_close(h);
+}
+
+// The plan-file diagnostics of a plan that must not load.
+std::vector<Diagnostic> plan_errors(const std::string& file) {
+  try {
+    load_batch_plan(file);
+  } catch (const InputError& e) {
+    return e.diagnostics();
+  }
+  ADD_FAILURE() << "the plan loaded";
+  return {};
+}
+
+TEST_F(Batch, SweepExpandsAsACartesianProductFirstKeySlowestSeedsInnermost) {
+  const BatchPlan p =
+      load_batch_plan(plan("seeds: [3, 9]\n"
+                           "sweep:\n"
+                           "  families.Robot.limits.v_max: [0.3, 0.4]\n"
+                           "  agents.R2.goal: [[2, 2], [3, 2], [4, 2]]\n"
+                           "record: { every: 0.5, poses: false }\n"));
+  ASSERT_EQ(p.runs.size(), 2u * 3u * 2u);
+  EXPECT_EQ(p.name, "sweep");
+  EXPECT_FALSE(p.record_poses);
+  EXPECT_EQ(fs::path(p.scenario_file), (dir_ / "scenarios" / "short.yaml").lexically_normal());
+  for (std::size_t i = 0; i < p.runs.size(); ++i) {
+    const BatchRun& r = p.runs[i];
+    EXPECT_EQ(r.index, i);
+    EXPECT_EQ(r.seed, i % 2 == 0 ? 3u : 9u);
+    EXPECT_EQ(r.scenario.seed, r.seed);
+    const double v = i / 6 == 0 ? 0.3 : 0.4;
+    const double gx = 2.0 + static_cast<double>(i / 2 % 3);
+    EXPECT_EQ(r.scenario.families[0].robot.limits.v_max, v) << i;
+    EXPECT_EQ(r.scenario.agents[1].goal->x(), gx) << i;
+    EXPECT_EQ(r.scenario.record_every, 0.5);
+    // runs.params holds the sweep point (not the plan's record settings), as JSON.
+    const nlohmann::json params = nlohmann::json::parse(r.params_json);
+    EXPECT_EQ(params.size(), 2u) << r.params_json;
+    EXPECT_EQ(params["families.Robot.limits.v_max"].get<double>(), v);
+    EXPECT_EQ(params["agents.R2.goal"][0].get<double>(), gx);
+  }
+  // Seeds as a range; no sweep: one point.
+  EXPECT_EQ(load_batch_plan(plan("seeds: { from: 10, count: 4 }\n")).runs.back().seed, 13u);
+}
+
+TEST_F(Batch, PlanErrorsAreLocatedInThePlan) {
+  // A sweep value the scenario refuses is reported where the plan gives it.
+  auto d = plan_errors(plan("seeds: [1]\nsweep:\n  families.Robot.limits.v_max: [0.3, -1]\n"));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].where.file, (dir_ / "plan.yaml").string());
+  EXPECT_EQ(d[0].where.line, 6);
+  EXPECT_EQ(d[0].where.column, 38);
+  EXPECT_NE(d[0].message.find("sweep 'families.Robot.limits.v_max'"), std::string::npos)
+      << d[0].message;
+  // A path that names no setting.
+  d = plan_errors(plan("seeds: [1]\nsweep:\n  families.Robot.limits.v_mx: [0.3]\n"));
+  ASSERT_FALSE(d.empty());
+  EXPECT_EQ(d[0].where.line, 6);
+  // The plan's own keys.
+  d = plan_errors(plan("seeds: [1, 1]\n"));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].message.find("twice"), std::string::npos);
+  EXPECT_EQ(d[0].where.line, 4);
+  d = plan_errors(plan("seeds: [1]\nsweep: { radio.loss: [0.1, 0.1] }\n"));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].message.find("twice"), std::string::npos);
+  EXPECT_FALSE(plan_errors(plan("sweep: { radio.loss: [0.1] }\n")).empty());  // no seeds
+  EXPECT_FALSE(plan_errors(plan("seeds: [1]\nsweep: { radio.loss: [] }\n")).empty());
+  EXPECT_FALSE(plan_errors(plan("seeds: [1]\nspeed: 3\n")).empty());  // unknown key
+  {
+    std::ofstream(dir_ / "plan.yaml")
+        << "robocoop-batch: 2\nname: x\nscenario: scenarios/short.yaml\nseeds: [1]\n";
+    d = plan_errors((dir_ / "plan.yaml").string());
+    ASSERT_FALSE(d.empty());
+    EXPECT_EQ(d[0].where.line, 1);
+  }
+  {
+    std::ofstream(dir_ / "plan.yaml")
+        << "robocoop-batch: 1\nname: x\nscenario: nowhere.yaml\nseeds: [1]\n";
+    d = plan_errors((dir_ / "plan.yaml").string());
+    ASSERT_EQ(d.size(), 1u);
+    EXPECT_EQ(d[0].where.line, 3);
+  }
+}
+
+TEST_F(Batch, ShardsPartitionTheRuns) {
+  EXPECT_FALSE(parse_shard("3/3"));
+  EXPECT_FALSE(parse_shard("1/0"));
+  EXPECT_FALSE(parse_shard("-1/2"));
+  EXPECT_FALSE(parse_shard("a/b"));
+  EXPECT_FALSE(parse_shard("1"));
+  for (std::size_t n = 1; n <= 5; ++n) {
+    std::vector<int> hits(23, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto s = parse_shard(std::to_string(k) + "/" + std::to_string(n));
+      ASSERT_TRUE(s);
+      for (std::size_t i = 0; i < hits.size(); ++i) hits[i] += s->selects(i) ? 1 : 0;
+    }
+    for (int h : hits) EXPECT_EQ(h, 1) << n;
+  }
+}
+
+// Metrics that depend on the machine, not on the run.
+const char* const kDeterministic =
+    "SELECT r.params, r.seed, m.name, m.value FROM runs r JOIN metrics m ON m.run_id = r.id "
+    "WHERE m.name NOT IN ('wall_s', 'realtime_factor', 'planner_ms_p50', 'planner_ms_p99') "
+    "ORDER BY 1, 2, 3";
+
+TEST_F(Batch, RunsEveryRunOnceAndTheJobCountChangesNothing) {
+  const BatchPlan p =
+      load_batch_plan(plan("seeds: [1, 2]\nsweep: { families.Robot.limits.v_max: [0.3, 0.5] }\n"));
+  BatchOptions one;
+  one.jobs = 1;
+  std::vector<BatchProgress> seen;
+  one.progress = [&](const BatchProgress& pr) { seen.push_back(pr); };
+  const BatchOutcome a = run_batch(p, db(), one);
+  EXPECT_EQ(a.done, 4u);
+  EXPECT_EQ(a.failed, 0u);
+  ASSERT_EQ(seen.size(), 5u);
+  EXPECT_EQ(seen.back().done, 4u);
+  EXPECT_EQ(seen.back().total, 4u);
+  const std::string other = (dir_ / "other.sqlite").string();
+  BatchOptions three;
+  three.jobs = 3;
+  run_batch(p, other, three);
+  EXPECT_EQ(query(db(), kDeterministic), query(other, kDeterministic));
+  EXPECT_EQ(query(db(), "SELECT count(*) FROM poses"), query(other, "SELECT count(*) FROM poses"));
+  EXPECT_EQ(query(db(), "SELECT DISTINCT status FROM runs"), std::vector<std::string>{"done"});
+  EXPECT_EQ(query(db(), "SELECT kind, name FROM experiments"),
+            std::vector<std::string>{"batch|sweep"});
+  EXPECT_EQ(query(db(), "SELECT count(*) FROM agents"), std::vector<std::string>{"8"});
+}
+
+TEST_F(Batch, ResumeAfterACrashRunsOnlyWhatIsNotDoneAndDuplicatesNothing) {
+  const BatchPlan p = load_batch_plan(
+      plan("seeds: { from: 1, count: 3 }\nsweep: { families.Robot.limits.v_max: [0.3, 0.5] }\n"));
+  run_batch(p, db(), {});
+  const auto before = query(db(), kDeterministic);
+  // A crash: two runs never committed (their rows absent, their rows pending or running).
+  exec(db(),
+       "UPDATE runs SET status='running', finished_at=NULL WHERE id IN (2, 5);"
+       "UPDATE runs SET status='pending' WHERE id = 4;"
+       "DELETE FROM metrics WHERE run_id IN (2, 4, 5); DELETE FROM poses WHERE run_id IN (2, 4, 5);"
+       "DELETE FROM events WHERE run_id IN (2, 4, 5); DELETE FROM agents WHERE run_id IN (2, 4, "
+       "5);");
+  BatchOptions resume;
+  resume.resume = true;
+  const BatchOutcome o = run_batch(p, db(), resume);
+  EXPECT_EQ(o.skipped, 3u);
+  EXPECT_EQ(o.done, 3u);
+  EXPECT_EQ(query(db(), "SELECT count(*) FROM runs"), std::vector<std::string>{"6"});
+  EXPECT_EQ(query(db(), "SELECT count(*) FROM experiments"), std::vector<std::string>{"1"});
+  EXPECT_EQ(query(db(), kDeterministic), before);
+  EXPECT_EQ(query(db(), "PRAGMA integrity_check"), std::vector<std::string>{"ok"});
+  // Everything done: a resume runs nothing.
+  EXPECT_EQ(run_batch(p, db(), resume).done, 0u);
+  // Without --resume, a new experiment.
+  run_batch(p, db(), {});
+  EXPECT_EQ(query(db(), "SELECT count(*) FROM experiments"), std::vector<std::string>{"2"});
+}
+
+TEST_F(Batch, AFailedRunIsRecordedAndTheBatchGoesOn) {
+  // A timeout no run can meet: each is recorded failed with the reason, none stops the rest.
+  const BatchPlan p = load_batch_plan(plan("seeds: [1, 2, 3]\ntimeout: 1e-9\n"));
+  const BatchOutcome o = run_batch(p, db(), {});
+  EXPECT_EQ(o.failed, 3u);
+  EXPECT_EQ(query(db(), "SELECT DISTINCT status FROM runs"), std::vector<std::string>{"failed"});
+  EXPECT_EQ(query(db(), "SELECT count(*) FROM runs WHERE error LIKE 'timeout:%'"),
+            std::vector<std::string>{"3"});
+  EXPECT_EQ(query(db(), "SELECT count(*) FROM metrics"), std::vector<std::string>{"0"});
+  // A resume retries them.
+  BatchOptions resume;
+  resume.resume = true;
+  EXPECT_EQ(run_batch(p, db(), resume).failed, 3u);
+}
+
+TEST_F(Batch, AShardRunsItsRunsOnly) {
+  const BatchPlan p = load_batch_plan(plan("seeds: { from: 1, count: 5 }\n"));
+  BatchOptions s;
+  s.shard = *parse_shard("1/2");
+  const BatchOutcome o = run_batch(p, db(), s);
+  EXPECT_EQ(o.selected, 2u);
+  EXPECT_EQ(query(db(), "SELECT seed FROM runs ORDER BY seed"),
+            (std::vector<std::string>{"2", "4"}));
+}
+
+}  // namespace
+}  // namespace robocoop::experiments
