@@ -24,6 +24,7 @@ add_library(robocoop_experiments
   src/batch_runner.cpp
   src/cli/cli.cpp
   src/cli/batch_command.cpp
+  src/cli/merge_command.cpp
   src/cli/run_command.cpp
   src/cli/check_command.cpp
 )

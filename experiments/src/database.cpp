@@ -338,4 +338,135 @@ void Database::write_run(const RecordedRun& r) {
   tx.commit();
 }
 
+void check_robocoop_database(const std::string& path) {
+  sqlite3* h = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    const std::string msg = h ? sqlite3_errmsg(h) : "out of memory";
+    sqlite3_close(h);
+    throw DatabaseError("cannot open database '" + path + "': " + msg);
+  }
+  std::string version;
+  try {
+    Statement q(h, "SELECT value FROM meta WHERE key='schema_version'");
+    version = q.row() ? q.text(0) : "";
+  } catch (const DatabaseError&) {
+    sqlite3_close(h);
+    throw DatabaseError("'" + path + "' is not a robocoop database");
+  }
+  sqlite3_close(h);
+  if (version != std::to_string(Database::kSchemaVersion))
+    throw DatabaseError("'" + path + "' has schema version '" + version +
+                        "'; this robocoop reads version " +
+                        std::to_string(Database::kSchemaVersion));
+}
+
+Database::MergeCount Database::merge_from(const std::string& other) {
+  check_robocoop_database(other);
+  Statement(db_, "ATTACH DATABASE ? AS other").bind(1, other).step();
+  MergeCount count;
+  try {
+    Transaction tx(*this);
+    Statement experiments(db_,
+                          "SELECT id, name, kind, plan, created_at, host, robocoop_version FROM "
+                          "other.experiments ORDER BY id");
+    while (experiments.row()) {
+      const std::int64_t from = experiments.int64(0);
+      const std::string name = experiments.text(1), kind = experiments.text(2),
+                        plan = experiments.text(3);
+      const std::string created = experiments.text(4), host = experiments.text(5),
+                        version = experiments.text(6);
+      std::optional<std::int64_t> to;
+      {
+        Statement find(db_,
+                       kind == "batch"
+                           ? "SELECT id FROM experiments WHERE name=? AND kind=? AND plan=? ORDER "
+                             "BY id LIMIT 1"
+                           : "SELECT id FROM experiments WHERE name=? AND kind=? AND plan=? AND "
+                             "created_at=? AND host=? ORDER BY id LIMIT 1");
+        find.bind(1, name).bind(2, kind).bind(3, plan);
+        if (kind != "batch") find.bind(4, created).bind(5, host);
+        if (find.row()) to = find.int64(0);
+      }
+      if (!to) {
+        Statement(db_,
+                  "INSERT INTO experiments(name, kind, plan, created_at, host, robocoop_version) "
+                  "VALUES(?,?,?,?,?,?)")
+            .bind(1, name)
+            .bind(2, kind)
+            .bind(3, plan)
+            .bind(4, created)
+            .bind(5, host)
+            .bind(6, version)
+            .step();
+        to = sqlite3_last_insert_rowid(db_);
+      }
+      Statement runs(
+          db_, "SELECT id, params, seed, status FROM other.runs WHERE experiment_id=? ORDER BY id");
+      runs.bind(1, from);
+      while (runs.row()) {
+        const std::int64_t run = runs.int64(0);
+        const std::string params = runs.text(1), status = runs.text(3);
+        const std::int64_t seed = runs.int64(2);
+        std::optional<std::int64_t> here;
+        std::string here_status;
+        {
+          Statement find(
+              db_, "SELECT id, status FROM runs WHERE experiment_id=? AND params=? AND seed=?");
+          find.bind(1, *to).bind(2, params).bind(3, seed);
+          if (find.row()) {
+            here = find.int64(0);
+            here_status = find.text(1);
+          }
+        }
+        if (here && (here_status == "done" || status != "done")) {
+          ++count.kept;
+          continue;
+        }
+        if (here) {
+          for (const char* table : {"agents", "metrics", "poses", "decisions", "events"})
+            exec(std::string("DELETE FROM main.") + table +
+                 " WHERE run_id=" + std::to_string(*here));
+          exec("DELETE FROM main.runs WHERE id=" + std::to_string(*here));
+          ++count.replaced;
+        } else {
+          ++count.added;
+        }
+        Statement(
+            db_,
+            "INSERT INTO main.runs(experiment_id, scenario, seed, params, status, started_at, "
+            "finished_at, wall_s, error) SELECT ?, scenario, seed, params, status, started_at, "
+            "finished_at, wall_s, error FROM other.runs WHERE id=?")
+            .bind(1, *to)
+            .bind(2, run)
+            .step();
+        const std::string id = std::to_string(sqlite3_last_insert_rowid(db_)),
+                          src = std::to_string(run);
+        exec("INSERT INTO main.agents SELECT " + id +
+             ", agent, family, model FROM other.agents WHERE run_id=" + src);
+        exec("INSERT INTO main.metrics SELECT " + id +
+             ", name, value FROM other.metrics WHERE run_id=" + src);
+        exec("INSERT INTO main.poses SELECT " + id +
+             ", t, agent, x, y, theta, v, w, x_est, y_est, theta_est, x_ref, y_ref FROM "
+             "other.poses WHERE run_id=" +
+             src);
+        exec("INSERT INTO main.decisions SELECT " + id +
+             ", t, source, interaction, target, priority, policy FROM other.decisions WHERE "
+             "run_id=" +
+             src);
+        exec("INSERT INTO main.events SELECT " + id +
+             ", t, agent, kind, detail FROM other.events WHERE run_id=" + src);
+      }
+    }
+    tx.commit();
+  } catch (...) {
+    try {
+      exec("DETACH DATABASE other");
+    } catch (const DatabaseError&) {
+    }
+    throw;
+  }
+  exec("DETACH DATABASE other");
+  return count;
+}
+
 }  // namespace robocoop::experiments

@@ -465,4 +465,26 @@ TEST_F(Cli, BatchShardsFromSlurm) {
   EXPECT_EQ(one(path("s1.sqlite"), "SELECT count(*) FROM poses"), "0");
 }
 
+TEST_F(Cli, MergeRefusesBadInputAndWritesNothing) {
+  const fs::path plan =
+      write("p.yaml", batch_plan("m", "seeds: [1, 2]\nsweep: { duration: [2] }\n"));
+  ASSERT_EQ(
+      robocoop("batch " + plan.string() + " --db " + path("a.sqlite").string() + " --quiet").status,
+      0);
+  write("junk.sqlite", "not a database");
+  Outcome o = robocoop("merge " + path("m.sqlite").string() + " " + path("a.sqlite").string() +
+                       " " + path("junk.sqlite").string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find(path("junk.sqlite").string() + ":1:1: error:"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(path("m.sqlite")));
+  o = robocoop("merge " + path("m.sqlite").string() + " " + path("nowhere.sqlite").string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_FALSE(fs::exists(path("m.sqlite")));
+  o = robocoop("merge " + path("m.sqlite").string() + " " + path("a.sqlite").string());
+  EXPECT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(one(path("m.sqlite"), "SELECT count(*) FROM runs WHERE status='done'"), "2");
+  EXPECT_EQ(robocoop("merge " + path("a.sqlite").string() + " " + path("a.sqlite").string()).status,
+            2);
+}
+
 }  // namespace

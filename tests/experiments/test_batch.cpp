@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "../sqlite_rows.hpp"
 #include "robocoop/experiments/batch.hpp"
 #include "robocoop/experiments/database.hpp"
-#include "../sqlite_rows.hpp"
 
 namespace robocoop::experiments {
 namespace {
@@ -246,6 +246,56 @@ TEST_F(Batch, AShardRunsItsRunsOnly) {
   EXPECT_EQ(o.selected, 2u);
   EXPECT_EQ(query(db(), "SELECT seed FROM runs ORDER BY seed"),
             (std::vector<std::string>{"2", "4"}));
+}
+
+TEST_F(Batch, MergingShardsGivesTheWholeBatchOnceWhateverTheOrderOrRepeats) {
+  const BatchPlan p = load_batch_plan(
+      plan("seeds: { from: 1, count: 4 }\nsweep: { families.Robot.limits.v_max: [0.3, 0.5] }\n"));
+  run_batch(p, db(), {});  // the whole batch on one machine, for comparison
+  std::vector<std::string> shards;
+  for (int k = 0; k < 3; ++k) {
+    BatchOptions o;
+    o.shard = *parse_shard(std::to_string(k) + "/3");
+    shards.push_back((dir_ / ("s" + std::to_string(k) + ".sqlite")).string());
+    run_batch(p, shards.back(), o);
+  }
+  const std::string merged = (dir_ / "m.sqlite").string();
+  {
+    Database m(merged);
+    for (const std::string& s : shards) EXPECT_GT(m.merge_from(s).added, 0u);
+    // Again, and in another order: nothing more.
+    for (auto it = shards.rbegin(); it != shards.rend(); ++it) {
+      const Database::MergeCount c = m.merge_from(*it);
+      EXPECT_EQ(c.added + c.replaced, 0u);
+    }
+  }
+  EXPECT_EQ(query(merged, "SELECT count(*) FROM experiments"), std::vector<std::string>{"1"});
+  EXPECT_EQ(query(merged, "SELECT count(*) FROM runs"), std::vector<std::string>{"8"});
+  EXPECT_EQ(query(merged, kDeterministic), query(db(), kDeterministic));
+  for (const char* table : {"poses", "events", "decisions", "agents"}) {
+    const std::string q = std::string("SELECT count(*) FROM ") + table;
+    EXPECT_EQ(query(merged, q), query(db(), q)) << table;
+  }
+  EXPECT_EQ(query(merged, "PRAGMA integrity_check"), std::vector<std::string>{"ok"});
+}
+
+TEST_F(Batch, MergeReplacesAnUnfinishedRunWithADoneOne) {
+  const BatchPlan p = load_batch_plan(plan("seeds: [1, 2]\n"));
+  run_batch(p, db(), {});
+  const std::string crashed = (dir_ / "crashed.sqlite").string();
+  run_batch(p, crashed, {});
+  exec(crashed,
+       "UPDATE runs SET status='running' WHERE seed=2; DELETE FROM metrics WHERE run_id=2;");
+  Database m((dir_ / "m.sqlite").string());
+  EXPECT_EQ(m.merge_from(crashed).added, 2u);
+  const Database::MergeCount c = m.merge_from(db());
+  EXPECT_EQ(c.replaced, 1u);
+  EXPECT_EQ(c.kept, 1u);
+  EXPECT_EQ(query((dir_ / "m.sqlite").string(), "SELECT seed, status FROM runs ORDER BY seed"),
+            (std::vector<std::string>{"1|done", "2|done"}));
+  // Not a robocoop database: refused, nothing changed.
+  std::ofstream(dir_ / "junk.sqlite") << "not sqlite";
+  EXPECT_THROW(m.merge_from((dir_ / "junk.sqlite").string()), DatabaseError);
 }
 
 }  // namespace

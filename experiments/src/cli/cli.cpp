@@ -44,6 +44,14 @@ int run_cli(int argc, char** argv) {
                       "done");
   batch_cmd->add_flag("--quiet", batch.quiet, "no progress line, no summary");
 
+  cli::MergeArgs merge;
+  CLI::App* merge_cmd = app.add_subcommand(
+      "merge", "combine databases (e.g. a batch's shards) into one, without duplicates");
+  merge_cmd->add_option("out", merge.out, "the database to merge into (created if absent)")
+      ->required();
+  merge_cmd->add_option("inputs", merge.inputs, "the databases to merge in")->required();
+  merge_cmd->add_flag("--quiet", merge.quiet, "no summary");
+
   cli::CheckArgs check;
   CLI::App* check_cmd =
       app.add_subcommand("check", "validate scenario files; --explain prints every setting");
@@ -73,6 +81,7 @@ int run_cli(int argc, char** argv) {
   if (run_cmd->parsed()) return cli::run_command(run);
   if (check_cmd->parsed()) return cli::check_command(check);
   if (batch_cmd->parsed()) return cli::batch_command(batch);
+  if (merge_cmd->parsed()) return cli::merge_command(merge);
   return 2;
 }
 

@@ -35,4 +35,11 @@ struct BatchArgs {
 };
 int batch_command(const BatchArgs& args);
 
+struct MergeArgs {
+  std::string out;
+  std::vector<std::string> inputs;
+  bool quiet = false;
+};
+int merge_command(const MergeArgs& args);
+
 }  // namespace robocoop::experiments::cli

@@ -87,6 +87,18 @@ class Database {
   // A run's rows, metrics and status in one transaction (replacing any earlier attempt's).
   void write_run(const RecordedRun& run);
 
+  // Copies another robocoop database's experiments and runs into this one (`merge`): a batch
+  // experiment is the same one here when its name and plan are (each shard of a batch made its
+  // own); any other when everything about it is. A run already here is kept unless it is not
+  // done and the other's is. So merging twice, or in any order, gives the same rows. Throws
+  // DatabaseError if `other` is not a robocoop database of this schema version.
+  struct MergeCount {
+    std::size_t added = 0;     // runs copied in
+    std::size_t replaced = 0;  // runs here not done, replaced by a done one
+    std::size_t kept = 0;      // runs already here
+  };
+  MergeCount merge_from(const std::string& other);
+
   void exec(const std::string& sql);
   sqlite3* handle() { return db_; }
 
@@ -110,6 +122,9 @@ class DatabaseSink final : public RunSink {
   std::int64_t run_;
   std::vector<std::string> ids_;
 };
+
+// Throws DatabaseError unless `path` is a robocoop database of this schema version; reads only.
+void check_robocoop_database(const std::string& path);
 
 std::string utc_now_iso8601();
 std::string host_name();
