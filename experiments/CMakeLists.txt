@@ -22,9 +22,11 @@ add_library(robocoop_experiments
   src/trajectory_plot.cpp
   src/batch_plan.cpp
   src/batch_runner.cpp
+  src/report.cpp
   src/cli/cli.cpp
   src/cli/batch_command.cpp
   src/cli/merge_command.cpp
+  src/cli/report_command.cpp
   src/cli/run_command.cpp
   src/cli/check_command.cpp
 )

@@ -379,6 +379,13 @@ ErrorPanel error_panel(const std::vector<ErrorChart>& charts, std::span<const Pl
 
 }  // namespace
 
+std::vector<PlotAgent> plot_agents(const Scenario& sc) {
+  std::vector<PlotAgent> out;
+  for (const AgentSpec& a : sc.agents)
+    out.push_back({a.id, sc.families[a.family].robot.radius, a.goal, a.leader, a.offset});
+  return out;
+}
+
 std::string trajectory_svg(const std::string& title, const environment::WorldSpec& world,
                            std::span<const PlotAgent> agents, std::span<const PoseRow> poses) {
   // Per agent, samples in time order.

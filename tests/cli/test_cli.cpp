@@ -487,4 +487,25 @@ TEST_F(Cli, MergeRefusesBadInputAndWritesNothing) {
             2);
 }
 
+TEST_F(Cli, ReportPrintsWritesCsvAndPlotsARun) {
+  const fs::path plan =
+      write("p.yaml", batch_plan("rep", "seeds: [1, 2]\nsweep: { duration: [3, 4] }\n"));
+  ASSERT_EQ(
+      robocoop("batch " + plan.string() + " --db " + path("a.sqlite").string() + " --quiet").status,
+      0);
+  Outcome o =
+      robocoop("report " + path("a.sqlite").string() + " --csv " + path("out/r.csv").string());
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.out.find("experiment 1 (rep)"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("{\"duration\":3.0}: 2 runs"), std::string::npos) << o.out;
+  const std::string csv = slurp(path("out/r.csv"));
+  EXPECT_NE(csv.find("sim_time_s,2,3,0,3,3"), std::string::npos) << csv;
+  o = robocoop("report " + path("a.sqlite").string() + " --run 2 --svg " + path("plots").string());
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(slurp(path("plots/run-2.svg")).find("<svg"), std::string::npos);
+  EXPECT_EQ(robocoop("report " + path("a.sqlite").string() + " --run 99").status, 2);
+  write("junk.sqlite", "not a database");
+  EXPECT_EQ(robocoop("report " + path("junk.sqlite").string()).status, 2);
+}
+
 }  // namespace

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <unistd.h>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -16,6 +18,7 @@
 #include "../sqlite_rows.hpp"
 #include "robocoop/experiments/batch.hpp"
 #include "robocoop/experiments/database.hpp"
+#include "robocoop/experiments/report.hpp"
 
 namespace robocoop::experiments {
 namespace {
@@ -296,6 +299,59 @@ TEST_F(Batch, MergeReplacesAnUnfinishedRunWithADoneOne) {
   // Not a robocoop database: refused, nothing changed.
   std::ofstream(dir_ / "junk.sqlite") << "not sqlite";
   EXPECT_THROW(m.merge_from((dir_ / "junk.sqlite").string()), DatabaseError);
+}
+
+TEST(Report, StudentQuantilesAndIntervalsOnKnownNumbers) {
+  EXPECT_NEAR(t_quantile_975(1), 12.7062, 1e-4);
+  EXPECT_NEAR(t_quantile_975(4), 2.7764, 1e-4);
+  EXPECT_NEAR(t_quantile_975(30), 2.0423, 1e-4);
+  EXPECT_NEAR(t_quantile_975(40), 2.0211, 2e-4);   // tables: 2.0211
+  EXPECT_NEAR(t_quantile_975(120), 1.9799, 2e-4);  // 1.9799
+  EXPECT_NEAR(t_quantile_975(100000), 1.95996, 1e-4);
+  const std::vector<double> v = {1, 2, 3, 4, 5};
+  const MetricSummary s = summarise_metric("m", v);
+  EXPECT_EQ(s.n, 5u);
+  EXPECT_DOUBLE_EQ(s.mean, 3.0);
+  EXPECT_NEAR(s.sd, std::sqrt(2.5), 1e-12);
+  EXPECT_NEAR(s.ci95, 2.7764 * std::sqrt(2.5) / std::sqrt(5.0), 1e-4);
+  const std::vector<double> one = {7};
+  const MetricSummary o = summarise_metric("m", one);
+  EXPECT_EQ(o.mean, 7.0);
+  EXPECT_EQ(o.sd, 0.0);
+  EXPECT_EQ(o.ci95, 0.0);
+}
+
+TEST_F(Batch, ReportSummarisesEachSweepPointOverItsSeeds) {
+  const BatchPlan p = load_batch_plan(
+      plan("seeds: [1, 2, 3]\nsweep: { families.Robot.limits.v_max: [0.3, 0.5] }\n"));
+  run_batch(p, db(), {});
+  exec(db(), "UPDATE runs SET status='failed' WHERE id = 6");  // one seed of the second point
+  const std::vector<SweepPoint> points = summarise_database(db());
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[0].params, R"({"families.Robot.limits.v_max":0.3})");
+  EXPECT_EQ(points[0].done, 3u);
+  EXPECT_EQ(points[1].done, 2u);
+  EXPECT_EQ(points[1].failed, 1u);
+  ASSERT_FALSE(points[0].metrics.empty());
+  EXPECT_EQ(points[0].metrics[0].name, "makespan_s");  // in DESIGN.md's order
+  // The mean over the seeds is the mean of the stored values.
+  const auto stored = query(db(),
+                            "SELECT avg(m.value) FROM metrics m JOIN runs r ON r.id = m.run_id "
+                            "WHERE m.name = 'path_length_m' AND r.id <= 3");
+  const auto it = std::find_if(points[0].metrics.begin(), points[0].metrics.end(),
+                               [](const MetricSummary& m) { return m.name == "path_length_m"; });
+  ASSERT_NE(it, points[0].metrics.end());
+  EXPECT_NEAR(it->mean, std::stod(stored[0]), 1e-9);
+  EXPECT_EQ(it->n, 3u);
+  // The slower robots take longer: the report shows it.
+  EXPECT_GT(points[0].metrics[0].mean, points[1].metrics[0].mean);
+  const std::string csv = report_csv(points);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "experiment,name,params,metric,n,mean,sd,ci95_low,ci95_high");
+  EXPECT_NE(csv.find(R"(1,sweep,"{""families.Robot.limits.v_max"":0.3}",makespan_s,3,)"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(report_table(points).find("1 not done"), std::string::npos);
 }
 
 }  // namespace

@@ -52,6 +52,15 @@ int run_cli(int argc, char** argv) {
   merge_cmd->add_option("inputs", merge.inputs, "the databases to merge in")->required();
   merge_cmd->add_flag("--quiet", merge.quiet, "no summary");
 
+  cli::ReportArgs report;
+  CLI::App* report_cmd = app.add_subcommand(
+      "report", "summarise a database: each metric's mean, sd and 95 % CI per sweep point");
+  report_cmd->add_option("db", report.db, "SQLite results database")->required();
+  report_cmd->add_option("--run", report.run, "one run: its metrics (and its plot with --svg)");
+  report_cmd->add_option("--svg", report.svg,
+                         "folder for plots (with --run: the run's trajectories)");
+  report_cmd->add_option("--csv", report.csv, "write the summary as CSV");
+
   cli::CheckArgs check;
   CLI::App* check_cmd =
       app.add_subcommand("check", "validate scenario files; --explain prints every setting");
@@ -82,6 +91,7 @@ int run_cli(int argc, char** argv) {
   if (check_cmd->parsed()) return cli::check_command(check);
   if (batch_cmd->parsed()) return cli::batch_command(batch);
   if (merge_cmd->parsed()) return cli::merge_command(merge);
+  if (report_cmd->parsed()) return cli::report_command(report);
   return 2;
 }
 

@@ -42,4 +42,12 @@ struct MergeArgs {
 };
 int merge_command(const MergeArgs& args);
 
+struct ReportArgs {
+  std::string db;
+  std::optional<std::int64_t> run;
+  std::string svg;  // folder
+  std::string csv;  // file
+};
+int report_command(const ReportArgs& args);
+
 }  // namespace robocoop::experiments::cli

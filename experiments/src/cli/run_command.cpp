@@ -38,13 +38,6 @@ void make_parent(const std::string& path) {
   if (!parent.empty()) fs::create_directories(parent);
 }
 
-std::vector<PlotAgent> plot_agents(const Scenario& sc) {
-  std::vector<PlotAgent> out;
-  for (const AgentSpec& a : sc.agents)
-    out.push_back({a.id, sc.families[a.family].robot.radius, a.goal, a.leader, a.offset});
-  return out;
-}
-
 }  // namespace
 
 int run_command(const RunArgs& args) {

@@ -10,6 +10,7 @@
 
 #include "robocoop/environment/world.hpp"
 #include "robocoop/experiments/records.hpp"
+#include "robocoop/experiments/scenario.hpp"
 
 namespace robocoop::experiments {
 
@@ -24,6 +25,9 @@ struct PlotAgent {
 // `poses` are the run's samples (any order; agent indexes into `agents`). The error panel has a
 // tracking chart if some sample has a reference (x_ref, y_ref), a formation chart if some follower
 // and its leader have samples at the same times; without either, the map alone.
+// The scenario's robots as the plot draws them.
+std::vector<PlotAgent> plot_agents(const Scenario& sc);
+
 std::string trajectory_svg(const std::string& title, const environment::WorldSpec& world,
                            std::span<const PlotAgent> agents, std::span<const PoseRow> poses);
 

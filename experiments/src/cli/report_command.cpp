@@ -1,0 +1,172 @@
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "robocoop/experiments/database.hpp"
+#include "robocoop/experiments/report.hpp"
+#include "robocoop/experiments/scenario.hpp"
+#include "robocoop/experiments/summary.hpp"
+#include "robocoop/experiments/trajectory_plot.hpp"
+
+namespace robocoop::experiments::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string column(sqlite3_stmt* st, int c) {
+  const unsigned char* t = sqlite3_column_text(st, c);
+  return t ? reinterpret_cast<const char*>(t) : "";
+}
+
+std::optional<double> optional_column(sqlite3_stmt* st, int c) {
+  if (sqlite3_column_type(st, c) == SQLITE_NULL) return std::nullopt;
+  return sqlite3_column_double(st, c);
+}
+
+struct StoredRun {
+  std::string scenario, params, status;
+  std::uint64_t seed = 0;
+  std::vector<MetricRow> metrics;
+  std::vector<std::pair<std::string, PoseRow>> poses;  // agent id, row (agent index unset)
+};
+
+std::optional<StoredRun> read_run(const std::string& db, std::int64_t id) {
+  sqlite3* h = nullptr;
+  sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+  StoredRun run;
+  bool found = false;
+  const auto each = [&](const char* sql, auto&& row) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(h, sql, -1, &st, nullptr) != SQLITE_OK)
+      throw DatabaseError(sqlite3_errmsg(h));
+    sqlite3_bind_int64(st, 1, id);
+    while (sqlite3_step(st) == SQLITE_ROW) row(st);
+    sqlite3_finalize(st);
+  };
+  try {
+    each("SELECT scenario, params, status, seed FROM runs WHERE id=?", [&](sqlite3_stmt* st) {
+      found = true;
+      run.scenario = column(st, 0);
+      run.params = column(st, 1);
+      run.status = column(st, 2);
+      run.seed = static_cast<std::uint64_t>(sqlite3_column_int64(st, 3));
+    });
+    each("SELECT name, value FROM metrics WHERE run_id=? ORDER BY rowid", [&](sqlite3_stmt* st) {
+      run.metrics.push_back({column(st, 0), sqlite3_column_double(st, 1)});
+    });
+    each(
+        "SELECT agent, t, x, y, theta, v, w, x_est, y_est, theta_est, x_ref, y_ref FROM poses "
+        "WHERE run_id=? ORDER BY rowid",
+        [&](sqlite3_stmt* st) {
+          PoseRow p;
+          p.t = sqlite3_column_double(st, 1);
+          p.x = sqlite3_column_double(st, 2);
+          p.y = sqlite3_column_double(st, 3);
+          p.theta = sqlite3_column_double(st, 4);
+          p.v = sqlite3_column_double(st, 5);
+          p.w = sqlite3_column_double(st, 6);
+          p.x_est = optional_column(st, 7);
+          p.y_est = optional_column(st, 8);
+          p.theta_est = optional_column(st, 9);
+          p.x_ref = optional_column(st, 10);
+          p.y_ref = optional_column(st, 11);
+          run.poses.emplace_back(column(st, 0), p);
+        });
+  } catch (...) {
+    sqlite3_close(h);
+    throw;
+  }
+  sqlite3_close(h);
+  if (!found) return std::nullopt;
+  return run;
+}
+
+// The run's scenario as it ran: its file with the run's sweep point and seed.
+Scenario scenario_of(const StoredRun& run) {
+  LoadOptions options;
+  options.seed = run.seed;
+  // runs.params is {path: value}: each a --set, JSON being YAML.
+  const nlohmann::json params =
+      nlohmann::json::parse(run.params.empty() ? "{}" : run.params, nullptr, false);
+  if (params.is_object())
+    for (const auto& [key, value] : params.items())
+      options.overrides.push_back(key + "=" + value.dump());
+  return load_scenario(run.scenario, options);
+}
+
+}  // namespace
+
+int report_command(const ReportArgs& args) {
+  try {
+    check_robocoop_database(args.db);
+  } catch (const DatabaseError& e) {
+    std::cerr << args.db << ":1:1: error: " << e.what() << "\n";
+    return 2;
+  }
+  for (const std::string* out : {&args.csv, &args.svg})
+    if (!out->empty() && fs::exists(*out) && fs::is_directory(*out) != (out == &args.svg)) {
+      std::cerr << *out
+                << ":1:1: error: " << (out == &args.svg ? "--svg is a folder" : "--csv is a file")
+                << "\n";
+      return 2;
+    }
+  try {
+    if (args.run) {
+      const std::optional<StoredRun> run = read_run(args.db, *args.run);
+      if (!run) {
+        std::cerr << "--run:1:1: error: no run " << *args.run << " in " << args.db << "\n";
+        return 2;
+      }
+      std::cout << "run " << *args.run << ": " << run->scenario << ", seed " << run->seed << ", "
+                << run->params << ", " << run->status << "\n"
+                << summary_table(run->metrics);
+      if (!args.svg.empty()) {
+        Scenario sc;
+        try {
+          sc = scenario_of(*run);
+        } catch (const InputError& e) {
+          std::cerr << e.what() << "\n(the run's scenario must still be where it ran from)\n";
+          return 2;
+        }
+        std::map<std::string, std::uint32_t> index;
+        for (std::size_t i = 0; i < sc.agents.size(); ++i)
+          index[sc.agents[i].id] = static_cast<std::uint32_t>(i);
+        std::vector<PoseRow> poses;
+        for (auto [agent, p] : run->poses) {
+          const auto it = index.find(agent);
+          if (it == index.end()) continue;
+          p.agent = it->second;
+          poses.push_back(p);
+        }
+        fs::create_directories(args.svg);
+        const fs::path file = fs::path(args.svg) / ("run-" + std::to_string(*args.run) + ".svg");
+        std::ofstream(file, std::ios::binary)
+            << trajectory_svg(sc.name + " (run " + std::to_string(*args.run) + ", seed " +
+                                  std::to_string(run->seed) + ")",
+                              sc.world, plot_agents(sc), poses);
+        std::cout << "plot: " << file.string() << "\n";
+      }
+      return 0;
+    }
+    const std::vector<SweepPoint> points = summarise_database(args.db);
+    std::cout << report_table(points);
+    if (!args.csv.empty()) {
+      const fs::path parent = fs::path(args.csv).parent_path();
+      if (!parent.empty()) fs::create_directories(parent);
+      std::ofstream(args.csv, std::ios::binary) << report_csv(points);
+      std::cout << "csv: " << args.csv << "\n";
+    }
+  } catch (const DatabaseError& e) {
+    std::cerr << args.db << ":1:1: error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace robocoop::experiments::cli
