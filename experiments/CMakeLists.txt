@@ -20,6 +20,7 @@ add_library(robocoop_experiments
   src/database.cpp
   src/summary.cpp
   src/trajectory_plot.cpp
+  src/background_sink.cpp
   src/batch_plan.cpp
   src/batch_runner.cpp
   src/report.cpp

@@ -24,7 +24,7 @@ std::optional<double> RunResult::metric(const std::string& name) const {
 
 namespace {
 
-constexpr std::size_t kFlushRows = 20000;
+constexpr std::size_t kFlushRows = 1000;
 
 std::vector<environment::BodySpec> bodies_of(const Scenario& sc) {
   std::vector<environment::BodySpec> bodies;

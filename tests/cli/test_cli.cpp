@@ -508,4 +508,20 @@ TEST_F(Cli, ReportPrintsWritesCsvAndPlotsARun) {
   EXPECT_EQ(robocoop("report " + path("junk.sqlite").string()).status, 2);
 }
 
+TEST_F(Cli, BatchShowsProgressOnATerminal) {
+  if (std::system("command -v script >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "util-linux's script (a pseudo-terminal) is not installed";
+  const fs::path plan =
+      write("p.yaml", batch_plan("tty", "seeds: [1, 2, 3]\nsweep: { duration: [2] }\n"));
+  // script(1) gives the batch a terminal; its output is the terminal's.
+  const std::string cmd = "script -qec \"" + kBinary + " batch " + plan.string() + " --db " +
+                          path("b.sqlite").string() + " -j 1\" /dev/null > " +
+                          path("tty.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string tty = slurp(path("tty.txt"));
+  EXPECT_NE(tty.find("\rtty: 0/3 done, 0 failed"), std::string::npos) << tty;
+  EXPECT_NE(tty.find("\rtty: 3/3 done, 0 failed"), std::string::npos) << tty;
+  EXPECT_NE(tty.find("ETA"), std::string::npos) << tty;
+}
+
 }  // namespace

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "robocoop/experiments/background_sink.hpp"
 #include "robocoop/experiments/database.hpp"
 #include "robocoop/experiments/runner.hpp"
 #include "robocoop/experiments/scenario.hpp"
@@ -81,13 +82,19 @@ int run_command(const RunArgs& args) {
 
   RunResult result;
   try {
+    // The rows go to SQLite on a thread of their own, while the run goes on.
     std::optional<DatabaseSink> sink;
-    if (db) sink.emplace(*db, run_id, ids);
+    std::optional<BackgroundSink> background;
+    if (db) {
+      sink.emplace(*db, run_id, ids);
+      background.emplace(*sink);
+    }
     RunOptions options;
     options.threads = args.threads;
-    options.sink = sink ? &*sink : nullptr;
+    options.sink = background ? &*background : nullptr;
     options.keep_poses = !args.svg.empty();
     result = run_scenario(sc, options);
+    if (background) background->drain();
     if (db) db->finish_run(run_id, result.metrics, "done", result.wall_s, "");
   } catch (const std::exception& e) {
     std::cerr << "robocoop: error: the run failed: " << e.what() << "\n";
