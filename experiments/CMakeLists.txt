@@ -24,6 +24,7 @@ add_library(robocoop_experiments
   src/batch_plan.cpp
   src/batch_runner.cpp
   src/report.cpp
+  src/sweep_plot.cpp
   src/cli/cli.cpp
   src/cli/batch_command.cpp
   src/cli/merge_command.cpp

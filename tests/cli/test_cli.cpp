@@ -503,6 +503,11 @@ TEST_F(Cli, ReportPrintsWritesCsvAndPlotsARun) {
   o = robocoop("report " + path("a.sqlite").string() + " --run 2 --svg " + path("plots").string());
   ASSERT_EQ(o.status, 0) << o.err;
   EXPECT_NE(slurp(path("plots/run-2.svg")).find("<svg"), std::string::npos);
+  o = robocoop("report " + path("a.sqlite").string() + " --svg " + path("sweep").string());
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(
+      slurp(path("sweep/experiment-1-duration.svg")).find("class=\"metric\" id=\"sim_time_s\""),
+      std::string::npos);
   EXPECT_EQ(robocoop("report " + path("a.sqlite").string() + " --run 99").status, 2);
   write("junk.sqlite", "not a database");
   EXPECT_EQ(robocoop("report " + path("junk.sqlite").string()).status, 2);

@@ -19,6 +19,7 @@
 #include "robocoop/experiments/batch.hpp"
 #include "robocoop/experiments/database.hpp"
 #include "robocoop/experiments/report.hpp"
+#include "robocoop/experiments/sweep_plot.hpp"
 
 namespace robocoop::experiments {
 namespace {
@@ -352,6 +353,34 @@ TEST_F(Batch, ReportSummarisesEachSweepPointOverItsSeeds) {
             std::string::npos)
       << csv;
   EXPECT_NE(report_table(points).find("1 not done"), std::string::npos);
+}
+
+TEST(SweepPlot, APanelPerMetricAPointPerValueALinePerOtherCombination) {
+  // v swept over 3 numbers, w over 2, tracker over names (not plotted against).
+  std::vector<SweepPoint> points;
+  for (double v : {0.3, 0.4, 0.5})
+    for (int w : {1, 2}) {
+      SweepPoint p;
+      p.experiment = 1;
+      p.params = "{\"v\":" + std::to_string(v) + ",\"w\":" + std::to_string(w) +
+                 ",\"tracker\":\"kanayama\"}";
+      const std::vector<double> a = {v, v + 0.1}, b = {10.0 * w};
+      p.metrics = {summarise_metric("makespan_s", a), summarise_metric("energy_j", b)};
+      points.push_back(p);
+    }
+  EXPECT_EQ(swept_numeric_parameters(points), (std::vector<std::string>{"v", "w"}));
+  const std::string svg = sweep_svg("t", points, "v");
+  const auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t at = svg.find(what); at != std::string::npos; at = svg.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<g class=\"metric\""), 2u);
+  EXPECT_EQ(count("<circle class=\"mean\""), 2u * 3u * 2u);  // metrics x values x series
+  EXPECT_EQ(count("<polyline"), 2u * 2u);
+  EXPECT_NE(svg.find("tracker = \"kanayama\", w = 1"), std::string::npos)
+      << svg.substr(svg.size() - 400);
+  EXPECT_NE(svg.find("v = 0.4: 0.45 +- "), std::string::npos);  // mean of 0.4 and 0.5, with its CI
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "robocoop/experiments/report.hpp"
 #include "robocoop/experiments/scenario.hpp"
 #include "robocoop/experiments/summary.hpp"
+#include "robocoop/experiments/sweep_plot.hpp"
 #include "robocoop/experiments/trajectory_plot.hpp"
 
 namespace robocoop::experiments::cli {
@@ -156,6 +157,21 @@ int report_command(const ReportArgs& args) {
     }
     const std::vector<SweepPoint> points = summarise_database(args.db);
     std::cout << report_table(points);
+    if (!args.svg.empty()) {
+      // One file per experiment and numeric swept parameter.
+      std::map<std::int64_t, std::vector<SweepPoint>> by_experiment;
+      for (const SweepPoint& p : points) by_experiment[p.experiment].push_back(p);
+      fs::create_directories(args.svg);
+      for (const auto& [experiment, pts] : by_experiment)
+        for (const std::string& parameter : swept_numeric_parameters(pts)) {
+          const fs::path file = fs::path(args.svg) / ("experiment-" + std::to_string(experiment) +
+                                                      "-" + parameter + ".svg");
+          std::ofstream(file, std::ios::binary) << sweep_svg(
+              pts.front().experiment_name + " (experiment " + std::to_string(experiment) + ")", pts,
+              parameter);
+          std::cout << "plot: " << file.string() << "\n";
+        }
+    }
     if (!args.csv.empty()) {
       const fs::path parent = fs::path(args.csv).parent_path();
       if (!parent.empty()) fs::create_directories(parent);
