@@ -25,6 +25,7 @@ add_library(robocoop_experiments
   src/batch_runner.cpp
   src/report.cpp
   src/sweep_plot.cpp
+  src/replay_html.cpp
   src/cli/cli.cpp
   src/cli/batch_command.cpp
   src/cli/merge_command.cpp

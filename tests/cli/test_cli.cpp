@@ -529,4 +529,39 @@ TEST_F(Cli, BatchShowsProgressOnATerminal) {
   EXPECT_NE(tty.find("ETA"), std::string::npos) << tty;
 }
 
+// The replay in a real browser: Debian's headless Chromium loads the file (no network), plays
+// it (#play), and two screenshots at different times differ: the drawing moves.
+TEST_F(Cli, HtmlReplayPlaysInHeadlessChromium) {
+  const Outcome o =
+      robocoop("run " + kTriangle + " --quiet --html " + path("replay.html").string());
+  ASSERT_EQ(o.status, 0) << o.err;
+  ASSERT_GT(fs::file_size(path("replay.html")), 10000u);
+  std::string chromium;
+  for (const char* c : {"chromium", "chromium-browser", "google-chrome"})
+    if (std::system(("command -v " + std::string(c) + " >/dev/null 2>&1").c_str()) == 0) {
+      chromium = c;
+      break;
+    }
+  if (chromium.empty())
+    GTEST_SKIP() << "no Chromium on this machine: the replay was written but not played "
+                    "(.ci/run installs Debian's chromium; scripts/bootstrap.sh chromium does too)";
+  const auto shot = [&](int budget_ms, const std::string& png) {
+    const std::string cmd =
+        "timeout 120 " + chromium +
+        " --headless=new --no-sandbox --disable-gpu --hide-scrollbars "
+        "--no-first-run --user-data-dir=" +
+        path("profile").string() +
+        " --window-size=900,600 --virtual-time-budget=" + std::to_string(budget_ms) +
+        " --screenshot=" + path(png).string() + " file://" + path("replay.html").string() +
+        "#play >/dev/null 2>&1";
+    std::system(cmd.c_str());
+    return fs::exists(path(png)) ? slurp(path(png)) : std::string();
+  };
+  const std::string early = shot(300, "early.png"), late = shot(4000, "late.png");
+  ASSERT_FALSE(early.empty()) << "Chromium wrote no screenshot";
+  ASSERT_FALSE(late.empty()) << "Chromium wrote no screenshot";
+  EXPECT_EQ(early.rfind("\x89PNG", 0), 0u);
+  EXPECT_NE(early, late) << "the replay did not move between the two frames";
+}
+
 }  // namespace

@@ -30,3 +30,4 @@ robocoop_test(test_localisation_runs SOURCES test_localisation_runs.cpp LIBS rob
 robocoop_test(test_perception_runs SOURCES test_perception_runs.cpp LIBS robocoop_experiments)
 robocoop_test(test_batch SOURCES test_batch.cpp LIBS robocoop_experiments SQLite::SQLite3 nlohmann_json::nlohmann_json)
 robocoop_test(test_background_sink SOURCES test_background_sink.cpp LIBS robocoop_experiments)
+robocoop_test(test_replay_html SOURCES test_replay_html.cpp LIBS robocoop_experiments)

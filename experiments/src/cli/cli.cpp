@@ -17,6 +17,7 @@ int run_cli(int argc, char** argv) {
   run_cmd->add_option("scenario", run.scenario, "scenario file (YAML, robocoop: 1)")->required();
   run_cmd->add_option("--db", run.db, "SQLite results database (created, or appended to)");
   run_cmd->add_option("--svg", run.svg, "write the trajectories as an SVG plot");
+  run_cmd->add_option("--html", run.html, "write a self-contained HTML replay of the run");
   run_cmd->add_option("--seed", run.seed, "replace the scenario's seed");
   run_cmd->add_option("--set", run.sets, "override a setting: path=value (repeatable)")
       ->type_size(1)
@@ -60,6 +61,8 @@ int run_cli(int argc, char** argv) {
   report_cmd->add_option("--svg", report.svg,
                          "folder for plots (with --run: the run's trajectories)");
   report_cmd->add_option("--csv", report.csv, "write the summary as CSV");
+  report_cmd->add_option("--html", report.html,
+                         "with --run: write a self-contained HTML replay of it");
 
   cli::CheckArgs check;
   CLI::App* check_cmd =

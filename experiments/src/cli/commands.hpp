@@ -11,6 +11,7 @@ struct RunArgs {
   std::string scenario;
   std::string db;
   std::string svg;
+  std::string html;
   std::optional<std::uint64_t> seed;
   std::vector<std::string> sets;
   int threads = 1;
@@ -45,8 +46,9 @@ int merge_command(const MergeArgs& args);
 struct ReportArgs {
   std::string db;
   std::optional<std::int64_t> run;
-  std::string svg;  // folder
-  std::string csv;  // file
+  std::string svg;   // folder
+  std::string csv;   // file
+  std::string html;  // file, with run
 };
 int report_command(const ReportArgs& args);
 

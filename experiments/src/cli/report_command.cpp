@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "robocoop/experiments/database.hpp"
+#include "robocoop/experiments/replay_html.hpp"
 #include "robocoop/experiments/report.hpp"
 #include "robocoop/experiments/scenario.hpp"
 #include "robocoop/experiments/summary.hpp"
@@ -35,6 +36,8 @@ struct StoredRun {
   std::uint64_t seed = 0;
   std::vector<MetricRow> metrics;
   std::vector<std::pair<std::string, PoseRow>> poses;  // agent id, row (agent index unset)
+  std::vector<std::pair<std::string, EventRow>> events;
+  std::vector<std::pair<std::string, DecisionRow>> decisions;
 };
 
 std::optional<StoredRun> read_run(const std::string& db, std::int64_t id) {
@@ -79,6 +82,23 @@ std::optional<StoredRun> read_run(const std::string& db, std::int64_t id) {
           p.y_ref = optional_column(st, 11);
           run.poses.emplace_back(column(st, 0), p);
         });
+    each("SELECT agent, t, kind, detail FROM events WHERE run_id=? ORDER BY rowid",
+         [&](sqlite3_stmt* st) {
+           run.events.emplace_back(column(st, 0), EventRow{sqlite3_column_double(st, 1), 0,
+                                                           column(st, 2), column(st, 3)});
+         });
+    each(
+        "SELECT source, t, interaction, target, priority, policy FROM decisions WHERE run_id=? "
+        "ORDER BY rowid",
+        [&](sqlite3_stmt* st) {
+          DecisionRow d;
+          d.t = sqlite3_column_double(st, 1);
+          d.interaction = column(st, 2);
+          d.targets = column(st, 3);
+          d.priority = sqlite3_column_double(st, 4);
+          d.policy = column(st, 5);
+          run.decisions.emplace_back(column(st, 0), d);
+        });
   } catch (...) {
     sqlite3_close(h);
     throw;
@@ -110,6 +130,10 @@ int report_command(const ReportArgs& args) {
     std::cerr << args.db << ":1:1: error: " << e.what() << "\n";
     return 2;
   }
+  if (!args.html.empty() && !args.run) {
+    std::cerr << "--html:1:1: error: --html replays one run: give --run ID\n";
+    return 2;
+  }
   for (const std::string* out : {&args.csv, &args.svg})
     if (!out->empty() && fs::exists(*out) && fs::is_directory(*out) != (out == &args.svg)) {
       std::cerr << *out
@@ -127,7 +151,7 @@ int report_command(const ReportArgs& args) {
       std::cout << "run " << *args.run << ": " << run->scenario << ", seed " << run->seed << ", "
                 << run->params << ", " << run->status << "\n"
                 << summary_table(run->metrics);
-      if (!args.svg.empty()) {
+      if (!args.svg.empty() || !args.html.empty()) {
         Scenario sc;
         try {
           sc = scenario_of(*run);
@@ -138,20 +162,35 @@ int report_command(const ReportArgs& args) {
         std::map<std::string, std::uint32_t> index;
         for (std::size_t i = 0; i < sc.agents.size(); ++i)
           index[sc.agents[i].id] = static_cast<std::uint32_t>(i);
-        std::vector<PoseRow> poses;
-        for (auto [agent, p] : run->poses) {
-          const auto it = index.find(agent);
-          if (it == index.end()) continue;
-          p.agent = it->second;
-          poses.push_back(p);
+        // The stored rows with their agents' indices in the scenario (rows of unknown agents
+        // are dropped).
+        const auto indexed = [&](const auto& stored) {
+          std::vector<std::decay_t<decltype(stored.front().second)>> out;
+          for (auto [agent, row] : stored) {
+            const auto it = index.find(agent);
+            if (it == index.end()) continue;
+            row.agent = it->second;
+            out.push_back(row);
+          }
+          return out;
+        };
+        const std::vector<PoseRow> poses = indexed(run->poses);
+        const std::string title = sc.name + " (run " + std::to_string(*args.run) + ", seed " +
+                                  std::to_string(run->seed) + ")";
+        if (!args.svg.empty()) {
+          fs::create_directories(args.svg);
+          const fs::path file = fs::path(args.svg) / ("run-" + std::to_string(*args.run) + ".svg");
+          std::ofstream(file, std::ios::binary)
+              << trajectory_svg(title, sc.world, plot_agents(sc), poses);
+          std::cout << "plot: " << file.string() << "\n";
         }
-        fs::create_directories(args.svg);
-        const fs::path file = fs::path(args.svg) / ("run-" + std::to_string(*args.run) + ".svg");
-        std::ofstream(file, std::ios::binary)
-            << trajectory_svg(sc.name + " (run " + std::to_string(*args.run) + ", seed " +
-                                  std::to_string(run->seed) + ")",
-                              sc.world, plot_agents(sc), poses);
-        std::cout << "plot: " << file.string() << "\n";
+        if (!args.html.empty()) {
+          const fs::path parent = fs::path(args.html).parent_path();
+          if (!parent.empty()) fs::create_directories(parent);
+          std::ofstream(args.html, std::ios::binary)
+              << replay_html(title, sc, poses, indexed(run->events), indexed(run->decisions));
+          std::cout << "replay: " << args.html << "\n";
+        }
       }
       return 0;
     }

@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "robocoop/experiments/background_sink.hpp"
 #include "robocoop/experiments/database.hpp"
+#include "robocoop/experiments/replay_html.hpp"
 #include "robocoop/experiments/runner.hpp"
 #include "robocoop/experiments/scenario.hpp"
 #include "robocoop/experiments/summary.hpp"
@@ -39,6 +40,28 @@ void make_parent(const std::string& path) {
   if (!parent.empty()) fs::create_directories(parent);
 }
 
+// Keeps a run's events and decisions (for --html) and passes every row on.
+class Keeping final : public RunSink {
+ public:
+  explicit Keeping(RunSink* next) : next_(next) {}
+  void poses(std::span<const PoseRow> r) override {
+    if (next_) next_->poses(r);
+  }
+  void events(std::span<const EventRow> r) override {
+    events_.insert(events_.end(), r.begin(), r.end());
+    if (next_) next_->events(r);
+  }
+  void decisions(std::span<const DecisionRow> r) override {
+    decisions_.insert(decisions_.end(), r.begin(), r.end());
+    if (next_) next_->decisions(r);
+  }
+  std::vector<EventRow> events_;
+  std::vector<DecisionRow> decisions_;
+
+ private:
+  RunSink* next_;
+};
+
 }  // namespace
 
 int run_command(const RunArgs& args) {
@@ -51,6 +74,7 @@ int run_command(const RunArgs& args) {
     for (const Diagnostic& w : sc.warnings) std::cerr << format_diagnostic(w, "warning") << "\n";
     check_output(args.db, "--db");
     check_output(args.svg, "--svg");
+    check_output(args.html, "--html");
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
     return 2;
@@ -81,6 +105,7 @@ int run_command(const RunArgs& args) {
   }
 
   RunResult result;
+  std::optional<Keeping> keeping;
   try {
     // The rows go to SQLite on a thread of their own, while the run goes on.
     std::optional<DatabaseSink> sink;
@@ -92,7 +117,11 @@ int run_command(const RunArgs& args) {
     RunOptions options;
     options.threads = args.threads;
     options.sink = background ? &*background : nullptr;
-    options.keep_poses = !args.svg.empty();
+    if (!args.html.empty()) {
+      keeping.emplace(options.sink);
+      options.sink = &*keeping;
+    }
+    options.keep_poses = !args.svg.empty() || !args.html.empty();
     result = run_scenario(sc, options);
     if (background) background->drain();
     if (db) db->finish_run(run_id, result.metrics, "done", result.wall_s, "");
@@ -117,6 +146,16 @@ int run_command(const RunArgs& args) {
       return 1;
     }
   }
+  if (!args.html.empty()) {
+    make_parent(args.html);
+    std::ofstream out(args.html, std::ios::binary);
+    out << replay_html(sc.name + " (seed " + std::to_string(sc.seed) + ")", sc, result.poses,
+                       keeping->events_, keeping->decisions_);
+    if (!out) {
+      std::cerr << "robocoop: error: cannot write " << args.html << "\n";
+      return 1;
+    }
+  }
   if (!args.quiet) {
     std::cout << sc.name << " (seed " << sc.seed << "): " << sc.agents.size() << " robots, "
               << format_metric_value("sim_time_s", result.sim_time_s) << " s simulated in "
@@ -124,6 +163,7 @@ int run_command(const RunArgs& args) {
     std::cout << summary_table(result.metrics);
     if (db) std::cout << "results: " << args.db << " (run " << run_id << ")\n";
     if (!args.svg.empty()) std::cout << "plot: " << args.svg << "\n";
+    if (!args.html.empty()) std::cout << "replay: " << args.html << "\n";
   }
   return 0;
 }
