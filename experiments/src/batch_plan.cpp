@@ -23,6 +23,10 @@ using config::Node;
 constexpr long long kMaxSeeds = 10'000'000;
 constexpr std::size_t kMaxRuns = 10'000'000;
 
+// A value as it will be compared for duplicates: numbers by their value (1 and 1.0 are the
+// same run), anything else by its text.
+std::string canonical(const YAML::Node& n);
+
 // A sweep value as `--set` text: the scenario loader reads it as it reads the command line.
 std::string as_override_text(const YAML::Node& n) {
   YAML::Emitter e;
@@ -30,6 +34,19 @@ std::string as_override_text(const YAML::Node& n) {
   e.SetSeqFormat(YAML::Flow);
   e << n;
   return e.c_str();
+}
+
+std::string canonical(const YAML::Node& n) {
+  if (n.IsScalar()) {
+    try {
+      const double x = n.as<double>();
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.17g", x);
+      return buf;
+    } catch (const YAML::Exception&) {
+    }
+  }
+  return as_override_text(n);
 }
 
 struct SweepKey {
@@ -85,7 +102,17 @@ std::vector<SweepKey> read_sweep(MapReader& r) {
   }
   for (auto it = n.yaml.begin(); it != n.yaml.end(); ++it) {
     const Node key{it->first, n.origin}, values{it->second, n.origin};
+    if (!it->first.IsScalar()) {
+      r.context().diag.error(
+          key.where(),
+          "a 'sweep' key is a path into the scenario, e.g. families.Robot.limits.v_max");
+      continue;
+    }
     const std::string path = it->first.as<std::string>();
+    if (path == "seed") {
+      r.context().diag.error(key.where(), "'sweep.seed': the seeds of a batch are its 'seeds'");
+      continue;
+    }
     if (!values.yaml.IsSequence() || values.yaml.size() == 0) {
       r.context().diag.error(values.present() ? values.where() : key.where(),
                              "'sweep." + path + "' is a non-empty list of values");
@@ -95,7 +122,7 @@ std::vector<SweepKey> read_sweep(MapReader& r) {
     std::set<std::string> seen;  // two equal values would be the same run twice
     for (std::size_t i = 0; i < values.yaml.size(); ++i) {
       const Node v{values.yaml[i], n.origin};
-      if (!seen.insert(as_override_text(v.yaml)).second)
+      if (!seen.insert(canonical(v.yaml)).second)
         r.context().diag.error(v.where(), "'sweep." + path + "' lists this value twice");
       k.values.push_back(v);
     }
@@ -205,8 +232,10 @@ BatchPlan load_batch_plan(const std::string& file) {
       BatchRun run;
       run.index = plan.runs.size();
       run.seed = seed;
+      run.options = options;
+      Scenario scenario;
       try {
-        run.scenario = load_scenario(plan.scenario_file, options);
+        scenario = load_scenario(plan.scenario_file, options);
       } catch (const InputError& e) {
         // What the scenario refuses of a sweep value is the plan's error, where it gives it.
         std::vector<Diagnostic> out;
@@ -224,14 +253,19 @@ BatchPlan load_batch_plan(const std::string& file) {
         throw InputError(std::move(out));
       }
       // runs.params: the sweep point alone (the record settings are the plan's, for all).
-      nlohmann::json params = nlohmann::json::parse(run.scenario.params_json);
+      nlohmann::json params = nlohmann::json::parse(scenario.params_json);
       for (const std::string& f : fixed) params.erase(f.substr(0, f.find('=')));
       run.params_json = params.dump();
-      run.scenario.params_json = run.params_json;
       plan.runs.push_back(std::move(run));
     }
   }
   return plan;
+}
+
+Scenario load_batch_run(const BatchPlan& plan, const BatchRun& run) {
+  Scenario sc = load_scenario(plan.scenario_file, run.options);
+  sc.params_json = run.params_json;
+  return sc;
 }
 
 }  // namespace robocoop::experiments

@@ -42,13 +42,13 @@ RecordedRun execute(const BatchRun& run, std::int64_t id, const BatchPlan& plan)
   RecordedRun out;
   out.run = id;
   out.started_at = utc_now_iso8601();
-  const Scenario& sc = run.scenario;
-  for (const AgentSpec& a : sc.agents) {
-    out.agent_ids.push_back(a.id);
-    out.agents.push_back({a.id, sc.families[a.family].name, sc.families[a.family].model});
-  }
   const Clock::time_point start = Clock::now();
   try {
+    const Scenario sc = load_batch_run(plan, run);
+    for (const AgentSpec& a : sc.agents) {
+      out.agent_ids.push_back(a.id);
+      out.agents.push_back({a.id, sc.families[a.family].name, sc.families[a.family].model});
+    }
     Collector collector(out, plan.record_poses);
     RunOptions options;
     options.sink = &collector;
@@ -65,6 +65,7 @@ RecordedRun execute(const BatchRun& run, std::int64_t id, const BatchPlan& plan)
     out.wall_s = result.wall_s;
   } catch (const std::exception& e) {
     // A failed run keeps only its failure: its partial rows would be mistaken for results.
+    out.agents.clear();
     out.poses.clear();
     out.events.clear();
     out.decisions.clear();
@@ -111,8 +112,9 @@ BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
   std::condition_variable ready;
   std::deque<RecordedRun> finished;
   std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};  // the writer failed: no more runs
   const auto work = [&] {
-    for (std::size_t i = next++; i < todo.size(); i = next++) {
+    for (std::size_t i = next++; i < todo.size() && !stop; i = next++) {
       RecordedRun r = execute(*todo[i].first, todo[i].second, plan);
       {
         std::lock_guard lock(mutex);
@@ -137,7 +139,13 @@ BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
       r = std::move(finished.front());
       finished.pop_front();
     }
-    db.write_run(r);
+    try {
+      db.write_run(r);
+    } catch (const std::exception& e) {
+      stop = true;
+      throw BatchWriteError(std::string("cannot record run ") + std::to_string(r.run) + ": " +
+                            e.what());
+    }
     if (r.status == "done")
       ++outcome.done;
     else

@@ -137,9 +137,8 @@ Database::Database(const std::string& path) {
   }
   sqlite3_busy_timeout(db_, 10000);
   try {
-    exec("PRAGMA journal_mode=WAL");
-    exec("PRAGMA synchronous=NORMAL");
-    // An existing file must be a robocoop database of this schema version.
+    // An existing file must be a robocoop database of this schema version, before anything
+    // (even the journal mode) is changed in it.
     bool has_meta = false, has_tables = false;
     {
       Statement q(db_, "SELECT name FROM sqlite_master WHERE type='table'");
@@ -156,6 +155,8 @@ Database::Database(const std::string& path) {
         throw DatabaseError("'" + path + "' has schema version '" + v +
                             "'; this robocoop writes version " + std::to_string(kSchemaVersion));
     }
+    exec("PRAGMA journal_mode=WAL");
+    exec("PRAGMA synchronous=NORMAL");
     Transaction tx(*this);
     exec(kSchema);
     exec("INSERT OR IGNORE INTO meta(key, value) VALUES('schema_version', '" +
@@ -322,10 +323,9 @@ std::vector<RunState> Database::ensure_runs(std::int64_t experiment,
 }
 
 void Database::write_run(const RecordedRun& r) {
+  // A batch run's rows exist only once it is done, and a done run is not run again: there is
+  // nothing of an earlier attempt to delete (and a scan of poses per run would cost).
   Transaction tx(*this);
-  // Whatever an earlier attempt left (none when it was killed: its rows were never committed).
-  for (const char* table : {"agents", "metrics", "poses", "decisions", "events"})
-    exec(std::string("DELETE FROM ") + table + " WHERE run_id=" + std::to_string(r.run));
   add_agents(r.run, r.agents);
   add_poses(r.run, r.poses, r.agent_ids);
   add_events(r.run, r.events, r.agent_ids);
@@ -366,6 +366,10 @@ Database::MergeCount Database::merge_from(const std::string& other) {
   MergeCount count;
   try {
     Transaction tx(*this);
+    exec(
+        "CREATE TEMP TABLE IF NOT EXISTS merge_map(src INTEGER PRIMARY KEY, dst INTEGER);"
+        "CREATE TEMP TABLE IF NOT EXISTS merge_gone(id INTEGER PRIMARY KEY);"
+        "DELETE FROM temp.merge_map; DELETE FROM temp.merge_gone;");
     Statement experiments(db_,
                           "SELECT id, name, kind, plan, created_at, host, robocoop_version FROM "
                           "other.experiments ORDER BY id");
@@ -423,9 +427,7 @@ Database::MergeCount Database::merge_from(const std::string& other) {
           continue;
         }
         if (here) {
-          for (const char* table : {"agents", "metrics", "poses", "decisions", "events"})
-            exec(std::string("DELETE FROM main.") + table +
-                 " WHERE run_id=" + std::to_string(*here));
+          Statement(db_, "INSERT INTO temp.merge_gone(id) VALUES(?)").bind(1, *here).step();
           exec("DELETE FROM main.runs WHERE id=" + std::to_string(*here));
           ++count.replaced;
         } else {
@@ -439,23 +441,26 @@ Database::MergeCount Database::merge_from(const std::string& other) {
             .bind(1, *to)
             .bind(2, run)
             .step();
-        const std::string id = std::to_string(sqlite3_last_insert_rowid(db_)),
-                          src = std::to_string(run);
-        exec("INSERT INTO main.agents SELECT " + id +
-             ", agent, family, model FROM other.agents WHERE run_id=" + src);
-        exec("INSERT INTO main.metrics SELECT " + id +
-             ", name, value FROM other.metrics WHERE run_id=" + src);
-        exec("INSERT INTO main.poses SELECT " + id +
-             ", t, agent, x, y, theta, v, w, x_est, y_est, theta_est, x_ref, y_ref FROM "
-             "other.poses WHERE run_id=" +
-             src);
-        exec("INSERT INTO main.decisions SELECT " + id +
-             ", t, source, interaction, target, priority, policy FROM other.decisions WHERE "
-             "run_id=" +
-             src);
-        exec("INSERT INTO main.events SELECT " + id +
-             ", t, agent, kind, detail FROM other.events WHERE run_id=" + src);
+        Statement(db_, "INSERT INTO temp.merge_map(src, dst) VALUES(?, ?)")
+            .bind(1, run)
+            .bind(2, static_cast<std::int64_t>(sqlite3_last_insert_rowid(db_)))
+            .step();
       }
+    }
+    // The rows, table by table, in one pass each (the row tables have no index on run_id).
+    const std::pair<const char*, const char*> tables[] = {
+        {"agents", "x.agent, x.family, x.model"},
+        {"metrics", "x.name, x.value"},
+        {"poses",
+         "x.t, x.agent, x.x, x.y, x.theta, x.v, x.w, x.x_est, x.y_est, x.theta_est, x.x_ref, "
+         "x.y_ref"},
+        {"decisions", "x.t, x.source, x.interaction, x.target, x.priority, x.policy"},
+        {"events", "x.t, x.agent, x.kind, x.detail"}};
+    for (const auto& [table, qualified] : tables) {
+      exec(std::string("DELETE FROM main.") + table +
+           " WHERE run_id IN (SELECT id FROM temp.merge_gone)");
+      exec(std::string("INSERT INTO main.") + table + " SELECT m.dst, " + qualified +
+           " FROM other." + table + " AS x JOIN temp.merge_map AS m ON m.src = x.run_id");
     }
     tx.commit();
   } catch (...) {

@@ -1093,7 +1093,8 @@ Scenario load_root(const std::string& file, const Node& root, config::Overrides&
       MapReader fr(ctx, families, "families", "families");
       for (auto it = families.yaml.begin(); it != families.yaml.end(); ++it) {
         const std::string name = it->first.Scalar();
-        sc.families.push_back(read_family(fr.map(name, "<family>"), name, sc.timing, sc.world, sc.map_known));
+        sc.families.push_back(
+            read_family(fr.map(name, "<family>"), name, sc.timing, sc.world, sc.map_known));
       }
     }
   }

@@ -86,7 +86,16 @@ TEST(LandmarkSeek, ACarDrivesFromTheStart) {
   const Twist u = seek.command(0.3, false, {});
   EXPECT_GT(u.v, 0.0);
   EXPECT_LT(u.w, 0.0);
-  EXPECT_EQ(seek.command(0.3, true, {}).v, 0.0);  // blocked: it stops
+  // Blocked: it backs away straight for a while (it cannot turn round in place), then drives
+  // round the other way.
+  const Twist back = seek.command(0.3, true, {});
+  EXPECT_LT(back.v, 0.0);
+  EXPECT_EQ(back.w, 0.0);
+  EXPECT_EQ(seek.side(), -1);
+  int reversing = 1;
+  while (seek.command(0.3, false, {}).v < 0.0) ++reversing;
+  EXPECT_EQ(reversing, 100);
+  EXPECT_GT(seek.command(0.3, false, {}).v, 0.0);
 }
 
 TEST(LandmarkSeek, NoBearingNoMotion) {

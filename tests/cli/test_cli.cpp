@@ -439,6 +439,29 @@ TEST_F(Cli, BatchBadPlanWritesNothingAndSaysWhere) {
   EXPECT_FALSE(fs::exists(path("b.sqlite")));
 }
 
+TEST_F(Cli, BatchBadPathsAndForeignFilesAreBadInputAndStayUntouched) {
+  const fs::path plan = write("p.yaml", batch_plan("paths", "seeds: [1]\n"));
+  write("afile", "x");
+  Outcome o = robocoop("batch " + plan.string() + " --db " + path("afile/x.sqlite").string());
+  EXPECT_EQ(o.status, 2) << o.err;
+  EXPECT_NE(o.err.find(":1:1: error:"), std::string::npos) << o.err;
+  // A SQLite file of someone else's: refused before anything in it changes (not even WAL).
+  ASSERT_EQ(
+      std::system(("sqlite3 " + path("foreign.sqlite").string() + " 'CREATE TABLE t(a)'").c_str()),
+      0);
+  o = robocoop("batch " + plan.string() + " --db " + path("foreign.sqlite").string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("is not a robocoop database"), std::string::npos) << o.err;
+  EXPECT_EQ(one(path("foreign.sqlite"), "PRAGMA journal_mode"), "delete");
+  // An output that cannot be written is a failure, said so, not a success.
+  ASSERT_EQ(
+      robocoop("batch " + plan.string() + " --db " + path("b.sqlite").string() + " --quiet").status,
+      0);
+  o = robocoop("report " + path("b.sqlite").string() + " --csv " + path("afile/r.csv").string());
+  EXPECT_NE(o.status, 0);
+  EXPECT_FALSE(o.err.empty());
+}
+
 TEST_F(Cli, BatchWithFailedRunsExitsOne) {
   const fs::path plan = write("t.yaml", batch_plan("slow", "seeds: [1, 2]\ntimeout: 0.001\n"));
   const Outcome o = robocoop("batch " + plan.string() + " --db " + path("b.sqlite").string());

@@ -95,12 +95,13 @@ TEST_F(Batch, SweepExpandsAsACartesianProductFirstKeySlowestSeedsInnermost) {
     const BatchRun& r = p.runs[i];
     EXPECT_EQ(r.index, i);
     EXPECT_EQ(r.seed, i % 2 == 0 ? 3u : 9u);
-    EXPECT_EQ(r.scenario.seed, r.seed);
+    const Scenario sc = load_batch_run(p, r);
+    EXPECT_EQ(sc.seed, r.seed);
     const double v = i / 6 == 0 ? 0.3 : 0.4;
     const double gx = 2.0 + static_cast<double>(i / 2 % 3);
-    EXPECT_EQ(r.scenario.families[0].robot.limits.v_max, v) << i;
-    EXPECT_EQ(r.scenario.agents[1].goal->x(), gx) << i;
-    EXPECT_EQ(r.scenario.record_every, 0.5);
+    EXPECT_EQ(sc.families[0].robot.limits.v_max, v) << i;
+    EXPECT_EQ(sc.agents[1].goal->x(), gx) << i;
+    EXPECT_EQ(sc.record_every, 0.5);
     // runs.params holds the sweep point (not the plan's record settings), as JSON.
     const nlohmann::json params = nlohmann::json::parse(r.params_json);
     EXPECT_EQ(params.size(), 2u) << r.params_json;
@@ -133,6 +134,17 @@ TEST_F(Batch, PlanErrorsAreLocatedInThePlan) {
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NE(d[0].message.find("twice"), std::string::npos);
   EXPECT_FALSE(plan_errors(plan("sweep: { radio.loss: [0.1] }\n")).empty());  // no seeds
+  // Equal as numbers is the same run: 1 and 1.0.
+  d = plan_errors(plan("seeds: [1]\nsweep: { duration: [1, 1.0] }\n"));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].message.find("twice"), std::string::npos);
+  // The seeds are the plan's, not a sweep's; a key must be a path.
+  d = plan_errors(plan("seeds: [1]\nsweep: { seed: [5, 6] }\n"));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].message.find("'seeds'"), std::string::npos) << d[0].message;
+  d = plan_errors(plan("seeds: [1]\nsweep: { [a, b]: [1] }\n"));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].message.find("path into the scenario"), std::string::npos) << d[0].message;
   EXPECT_FALSE(plan_errors(plan("seeds: [1]\nsweep: { radio.loss: [] }\n")).empty());
   EXPECT_FALSE(plan_errors(plan("seeds: [1]\nspeed: 3\n")).empty());  // unknown key
   {

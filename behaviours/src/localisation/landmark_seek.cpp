@@ -20,6 +20,18 @@ Twist LandmarkSeek::command(double bearing, bool blocked, const MotionLimits& li
   constexpr double half_pi = std::numbers::pi / 2;
   const double a = wrap_angle(bearing);
   if (side_ == 0) side_ = a >= 0.0 ? 1 : -1;
+  if (!params_.turns_in_place) {
+    // A car blocked ahead backs away straight, for a while, then circles the other way (it
+    // cannot turn round where it is, and standing still it would stay blocked).
+    if (blocked && reversing_ == 0) {
+      side_ = -side_;
+      reversing_ = kReverseCommands;
+    }
+    if (reversing_ > 0) {
+      --reversing_;
+      return {-std::min(params_.speed, limits.v_max), 0.0};
+    }
+  }
   if (blocked && !turning_) {
     // Circle the other way: the obstacle is then behind.
     side_ = -side_;

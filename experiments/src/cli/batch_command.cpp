@@ -84,6 +84,12 @@ int batch_command(const BatchArgs& args) {
     if (live) std::fputc('\n', stderr);
     std::cerr << args.db << ":1:1: error: " << e.what() << "\n";
     return 2;
+  } catch (const BatchWriteError& e) {
+    // Not the input: the database failed while the batch ran. What was committed stays, and
+    // --resume continues from it.
+    if (live) std::fputc('\n', stderr);
+    std::cerr << "robocoop: error: " << e.what() << " (the batch stopped; --resume continues it)\n";
+    return 1;
   }
   if (live) std::fputc('\n', stderr);
   if (!args.quiet)

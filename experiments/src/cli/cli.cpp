@@ -1,5 +1,6 @@
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
@@ -90,11 +91,21 @@ int run_cli(int argc, char** argv) {
     std::cerr << "robocoop: error: " << e.what() << "\n(run 'robocoop --help' for usage)\n";
     return 2;
   }
-  if (run_cmd->parsed()) return cli::run_command(run);
-  if (check_cmd->parsed()) return cli::check_command(check);
-  if (batch_cmd->parsed()) return cli::batch_command(batch);
-  if (merge_cmd->parsed()) return cli::merge_command(merge);
-  if (report_cmd->parsed()) return cli::report_command(report);
+  // What a command did not handle still ends in a message and a status, never an abort: a path
+  // that cannot be created is the user's input (2), anything else a failure (1).
+  try {
+    if (run_cmd->parsed()) return cli::run_command(run);
+    if (check_cmd->parsed()) return cli::check_command(check);
+    if (batch_cmd->parsed()) return cli::batch_command(batch);
+    if (merge_cmd->parsed()) return cli::merge_command(merge);
+    if (report_cmd->parsed()) return cli::report_command(report);
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << e.path1().string() << ":1:1: error: " << e.code().message() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "robocoop: error: " << e.what() << "\n";
+    return 1;
+  }
   return 2;
 }
 

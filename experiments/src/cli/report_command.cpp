@@ -121,6 +121,14 @@ Scenario scenario_of(const StoredRun& run) {
   return load_scenario(run.scenario, options);
 }
 
+// Writes `text` to `path`; throws when it could not.
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
 }  // namespace
 
 int report_command(const ReportArgs& args) {
@@ -187,8 +195,8 @@ int report_command(const ReportArgs& args) {
         if (!args.html.empty()) {
           const fs::path parent = fs::path(args.html).parent_path();
           if (!parent.empty()) fs::create_directories(parent);
-          std::ofstream(args.html, std::ios::binary)
-              << replay_html(title, sc, poses, indexed(run->events), indexed(run->decisions));
+          write_file(args.html,
+                     replay_html(title, sc, poses, indexed(run->events), indexed(run->decisions)));
           std::cout << "replay: " << args.html << "\n";
         }
       }
@@ -205,16 +213,16 @@ int report_command(const ReportArgs& args) {
         for (const std::string& parameter : swept_numeric_parameters(pts)) {
           const fs::path file = fs::path(args.svg) / ("experiment-" + std::to_string(experiment) +
                                                       "-" + parameter + ".svg");
-          std::ofstream(file, std::ios::binary) << sweep_svg(
-              pts.front().experiment_name + " (experiment " + std::to_string(experiment) + ")", pts,
-              parameter);
+          write_file(file.string(), sweep_svg(pts.front().experiment_name + " (experiment " +
+                                                  std::to_string(experiment) + ")",
+                                              pts, parameter));
           std::cout << "plot: " << file.string() << "\n";
         }
     }
     if (!args.csv.empty()) {
       const fs::path parent = fs::path(args.csv).parent_path();
       if (!parent.empty()) fs::create_directories(parent);
-      std::ofstream(args.csv, std::ios::binary) << report_csv(points);
+      write_file(args.csv, report_csv(points));
       std::cout << "csv: " << args.csv << "\n";
     }
   } catch (const DatabaseError& e) {

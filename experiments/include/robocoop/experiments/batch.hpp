@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -15,12 +16,13 @@
 
 namespace robocoop::experiments {
 
-// One run of a plan: its scenario, loaded and validated with the sweep point applied.
+// One run of a plan: its sweep point and seed. Its scenario was loaded and validated when the
+// plan was, and is loaded again where it runs (keeping them all would cost tens of KB a run).
 struct BatchRun {
   std::size_t index = 0;  // in the plan's order: sweep points (first key slowest), then seeds
   std::uint64_t seed = 0;
   std::string params_json;  // the sweep point, as runs.params
-  Scenario scenario;
+  LoadOptions options;      // the sweep point and the plan's record settings as --set, the seed
 };
 
 struct BatchPlan {
@@ -37,6 +39,9 @@ struct BatchPlan {
 // with every problem located in the plan (a sweep value that the scenario refuses is reported
 // where the plan gives it) or in the scenario.
 BatchPlan load_batch_plan(const std::string& file);
+
+// The run's scenario, as the plan's loading validated it.
+Scenario load_batch_run(const BatchPlan& plan, const BatchRun& run);
 
 // Every N-th run, from the K-th (0 <= K < N): `--shard K/N`, or a Slurm array's
 // SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.
@@ -71,8 +76,15 @@ struct BatchOutcome {
   std::size_t failed = 0;
 };
 
+// A run's rows could not be written: the batch stopped (what was committed stays).
+class BatchWriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // Runs the plan's selected runs into the database at `db_path` (created if absent). Throws
-// DatabaseError when the database cannot be used.
+// DatabaseError when the database cannot be opened or used before any run starts (bad input),
+// BatchWriteError when it fails while runs are written (the workers then stop).
 BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
                        const BatchOptions& options);
 

@@ -41,7 +41,10 @@ class LandmarkSeek {
 
  private:
   LandmarkSeekParams params_;
+  // A blocked car backs away for this many commands (one per control period: 2 s at 50 Hz).
+  static constexpr int kReverseCommands = 100;
   int side_ = 0;  // chosen at the first command: the nearer abeam direction
+  int reversing_ = 0;
   bool turning_ = true;
 };
 
