@@ -413,8 +413,9 @@ TEST_F(Cli, BatchRunsAPlanAndResumesAfterKill9) {
   const Outcome o = robocoop("batch " + plan.string() + " --db " + db.string() + " -j 2 --resume");
   ASSERT_EQ(o.status, 0) << o.err;
   EXPECT_EQ(o.err, "") << "no progress line when stderr is not a terminal";
-  if (before > 0)  // (on a slow machine, e.g. under sanitizers, none may have finished yet)
+  if (before > 0) {  // (on a slow machine, e.g. under sanitizers, none may have finished yet)
     EXPECT_NE(o.out.find(std::to_string(before) + " already done"), std::string::npos) << o.out;
+  }
   EXPECT_EQ(one(db, "SELECT count(*) FROM runs"), "24");
   EXPECT_EQ(one(db, "SELECT count(*) FROM runs WHERE status='done'"), "24");
   EXPECT_EQ(one(db, "SELECT count(DISTINCT params || seed) FROM runs"), "24");
