@@ -15,7 +15,7 @@ demo: build
 	@mkdir -p out/demo
 	rm -f out/demo/results.sqlite out/demo/results.sqlite-wal out/demo/results.sqlite-shm
 	build/robocoop run experiments/scenarios/triangle.yaml \
-	  --db out/demo/results.sqlite --svg out/demo/trajectories.svg
+	  --db out/demo/results.sqlite --svg out/demo/trajectories.svg --html out/demo/replay.html
 
 test: build
 	ctest --test-dir build --output-on-failure -j $(JOBS)
