@@ -184,20 +184,33 @@ void Database::exec(const std::string& sql) {
   }
 }
 
+namespace {
+
+struct ExperimentRow {
+  std::string name, kind, plan, created_at, host, robocoop_version;
+};
+
+std::int64_t insert_experiment(sqlite3* db, const ExperimentRow& e) {
+  Statement(db,
+            "INSERT INTO experiments(name, kind, plan, created_at, host, robocoop_version) "
+            "VALUES(?,?,?,?,?,?)")
+      .bind(1, e.name)
+      .bind(2, e.kind)
+      .bind(3, e.plan)
+      .bind(4, e.created_at)
+      .bind(5, e.host)
+      .bind(6, e.robocoop_version)
+      .step();
+  return sqlite3_last_insert_rowid(db);
+}
+
+}  // namespace
+
 std::int64_t Database::add_experiment(const std::string& name, const std::string& kind,
                                       const std::string& plan) {
   Transaction tx(*this);
-  Statement(db_,
-            "INSERT INTO experiments(name, kind, plan, created_at, host, robocoop_version) "
-            "VALUES(?,?,?,?,?,?)")
-      .bind(1, name)
-      .bind(2, kind)
-      .bind(3, plan)
-      .bind(4, utc_now_iso8601())
-      .bind(5, host_name())
-      .bind(6, std::string(ROBOCOOP_VERSION))
-      .step();
-  const std::int64_t id = sqlite3_last_insert_rowid(db_);
+  const std::int64_t id = insert_experiment(
+      db_, {name, kind, plan, utc_now_iso8601(), host_name(), std::string(ROBOCOOP_VERSION)});
   tx.commit();
   return id;
 }
@@ -338,22 +351,44 @@ void Database::write_run(const RecordedRun& r) {
   tx.commit();
 }
 
-void check_robocoop_database(const std::string& path) {
-  sqlite3* h = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    const std::string msg = h ? sqlite3_errmsg(h) : "out of memory";
-    sqlite3_close(h);
+ReadOnlyDatabase::ReadOnlyDatabase(const std::string& path) {
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
     throw DatabaseError("cannot open database '" + path + "': " + msg);
   }
+}
+
+ReadOnlyDatabase::~ReadOnlyDatabase() {
+  sqlite3_close(db_);
+}
+
+void ReadOnlyDatabase::each(const char* sql, const std::function<void(sqlite3_stmt*)>& row,
+                            std::optional<std::int64_t> param) {
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db_, sql, -1, &st, nullptr) != SQLITE_OK)
+    throw DatabaseError(std::string("SQLite: ") + sqlite3_errmsg(db_));
+  if (param) sqlite3_bind_int64(st, 1, *param);
+  try {
+    while (sqlite3_step(st) == SQLITE_ROW) row(st);
+  } catch (...) {
+    sqlite3_finalize(st);
+    throw;
+  }
+  sqlite3_finalize(st);
+}
+
+void check_robocoop_database(const std::string& path) {
+  ReadOnlyDatabase db(path);
   std::string version;
   try {
-    Statement q(h, "SELECT value FROM meta WHERE key='schema_version'");
-    version = q.row() ? q.text(0) : "";
+    db.each("SELECT value FROM meta WHERE key='schema_version'", [&](sqlite3_stmt* st) {
+      const unsigned char* t = sqlite3_column_text(st, 0);
+      version = t ? reinterpret_cast<const char*>(t) : "";
+    });
   } catch (const DatabaseError&) {
-    sqlite3_close(h);
     throw DatabaseError("'" + path + "' is not a robocoop database");
   }
-  sqlite3_close(h);
   if (version != std::to_string(Database::kSchemaVersion))
     throw DatabaseError("'" + path + "' has schema version '" + version +
                         "'; this robocoop reads version " +
@@ -391,19 +426,7 @@ Database::MergeCount Database::merge_from(const std::string& other) {
         if (kind != "batch") find.bind(4, created).bind(5, host);
         if (find.row()) to = find.int64(0);
       }
-      if (!to) {
-        Statement(db_,
-                  "INSERT INTO experiments(name, kind, plan, created_at, host, robocoop_version) "
-                  "VALUES(?,?,?,?,?,?)")
-            .bind(1, name)
-            .bind(2, kind)
-            .bind(3, plan)
-            .bind(4, created)
-            .bind(5, host)
-            .bind(6, version)
-            .step();
-        to = sqlite3_last_insert_rowid(db_);
-      }
+      if (!to) to = insert_experiment(db_, {name, kind, plan, created, host, version});
       Statement runs(
           db_, "SELECT id, params, seed, status FROM other.runs WHERE experiment_id=? ORDER BY id");
       runs.bind(1, from);

@@ -85,40 +85,9 @@ MetricSummary summarise_metric(const std::string& name, std::span<const double> 
   return s;
 }
 
-namespace {
-
-// A read-only connection, closed with the scope.
-class ReadOnly {
- public:
-  explicit ReadOnly(const std::string& path) {
-    if (sqlite3_open_v2(path.c_str(), &h_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-      sqlite3_close(h_);
-      throw DatabaseError("cannot open database '" + path + "'");
-    }
-  }
-  ~ReadOnly() { sqlite3_close(h_); }
-  ReadOnly(const ReadOnly&) = delete;
-  ReadOnly& operator=(const ReadOnly&) = delete;
-
-  // Calls row(statement) for every row of `sql`.
-  template <class Row>
-  void each(const char* sql, Row&& row) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(h_, sql, -1, &st, nullptr) != SQLITE_OK)
-      throw DatabaseError(std::string("SQLite: ") + sqlite3_errmsg(h_));
-    while (sqlite3_step(st) == SQLITE_ROW) row(st);
-    sqlite3_finalize(st);
-  }
-
- private:
-  sqlite3* h_ = nullptr;
-};
-
-}  // namespace
-
 std::vector<SweepPoint> summarise_database(const std::string& db_path) {
   check_robocoop_database(db_path);
-  ReadOnly db(db_path);
+  ReadOnlyDatabase db(db_path);
   std::vector<SweepPoint> points;
   std::map<std::pair<std::int64_t, std::string>, std::size_t> point_of;  // (experiment, params)
   std::map<std::int64_t, std::size_t> done_runs;                         // run id -> point

@@ -41,19 +41,13 @@ struct StoredRun {
 };
 
 std::optional<StoredRun> read_run(const std::string& db, std::int64_t id) {
-  sqlite3* h = nullptr;
-  sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
+  ReadOnlyDatabase h(db);
   StoredRun run;
   bool found = false;
-  const auto each = [&](const char* sql, auto&& row) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(h, sql, -1, &st, nullptr) != SQLITE_OK)
-      throw DatabaseError(sqlite3_errmsg(h));
-    sqlite3_bind_int64(st, 1, id);
-    while (sqlite3_step(st) == SQLITE_ROW) row(st);
-    sqlite3_finalize(st);
+  const auto each = [&](const char* sql, const std::function<void(sqlite3_stmt*)>& row) {
+    h.each(sql, row, id);
   };
-  try {
+  {
     each("SELECT scenario, params, status, seed FROM runs WHERE id=?", [&](sqlite3_stmt* st) {
       found = true;
       run.scenario = column(st, 0);
@@ -99,11 +93,7 @@ std::optional<StoredRun> read_run(const std::string& db, std::int64_t id) {
           d.policy = column(st, 5);
           run.decisions.emplace_back(column(st, 0), d);
         });
-  } catch (...) {
-    sqlite3_close(h);
-    throw;
   }
-  sqlite3_close(h);
   if (!found) return std::nullopt;
   return run;
 }

@@ -2,6 +2,7 @@
 // The results database: SQLite, schema version 1 of DESIGN.md §8, WAL mode. Each run is
 // written in its own transactions; its row says `done` only once all its rows are committed.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "robocoop/experiments/records.hpp"
 
 struct sqlite3;
+struct sqlite3_stmt;
 
 namespace robocoop::experiments {
 
@@ -121,6 +123,21 @@ class DatabaseSink final : public RunSink {
   Database& db_;
   std::int64_t run_;
   std::vector<std::string> ids_;
+};
+
+// A read-only connection to a database (checks, reports): nothing in the file changes.
+class ReadOnlyDatabase {
+ public:
+  explicit ReadOnlyDatabase(const std::string& path);  // throws DatabaseError
+  ~ReadOnlyDatabase();
+  ReadOnlyDatabase(const ReadOnlyDatabase&) = delete;
+  ReadOnlyDatabase& operator=(const ReadOnlyDatabase&) = delete;
+  // Calls row(statement) for every row of `sql`, its first parameter bound to `param` if given.
+  void each(const char* sql, const std::function<void(sqlite3_stmt*)>& row,
+            std::optional<std::int64_t> param = std::nullopt);
+
+ private:
+  sqlite3* db_ = nullptr;
 };
 
 // Throws DatabaseError unless `path` is a robocoop database of this schema version; reads only.
