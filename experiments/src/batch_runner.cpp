@@ -99,12 +99,12 @@ BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
   }
   outcome.selected = selected.size();
   const std::vector<RunState> states = db.ensure_runs(*experiment, planned);
-  std::vector<std::pair<const BatchRun*, std::int64_t>> todo;
+  std::vector<std::pair<const BatchRun*, std::int64_t>> to_run;
   for (std::size_t i = 0; i < selected.size(); ++i) {
     if (states[i].status == "done")
       ++outcome.skipped;
     else
-      todo.emplace_back(selected[i], states[i].id);
+      to_run.emplace_back(selected[i], states[i].id);
   }
 
   // Workers run; this thread alone writes, each run in one transaction.
@@ -114,8 +114,8 @@ BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};  // the writer failed: no more runs
   const auto work = [&] {
-    for (std::size_t i = next++; i < todo.size() && !stop; i = next++) {
-      RecordedRun r = execute(*todo[i].first, todo[i].second, plan);
+    for (std::size_t i = next++; i < to_run.size() && !stop; i = next++) {
+      RecordedRun r = execute(*to_run[i].first, to_run[i].second, plan);
       {
         std::lock_guard lock(mutex);
         finished.push_back(std::move(r));
@@ -124,14 +124,14 @@ BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
     }
   };
   const Clock::time_point start = Clock::now();
-  BatchProgress progress{todo.size(), 0, 0, 0.0};
+  BatchProgress progress{to_run.size(), 0, 0, 0.0};
   if (options.progress) options.progress(progress);
   const std::size_t jobs =
       std::clamp<std::size_t>(static_cast<std::size_t>(std::max(1, options.jobs)), 1,
-                              std::max<std::size_t>(1, todo.size()));
+                              std::max<std::size_t>(1, to_run.size()));
   std::vector<std::jthread> workers;
   for (std::size_t j = 0; j < jobs; ++j) workers.emplace_back(work);
-  for (std::size_t written = 0; written < todo.size(); ++written) {
+  for (std::size_t written = 0; written < to_run.size(); ++written) {
     RecordedRun r;
     {
       std::unique_lock lock(mutex);

@@ -539,11 +539,10 @@ TEST_F(Cli, ReportPrintsWritesCsvAndPlotsARun) {
 }
 
 TEST_F(Cli, BatchShowsProgressOnATerminal) {
-  if (std::system("command -v script >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "util-linux's script (a pseudo-terminal) is not installed";
   const fs::path plan =
       write("p.yaml", batch_plan("tty", "seeds: [1, 2, 3]\nsweep: { duration: [2] }\n"));
-  // script(1) gives the batch a terminal; its output is the terminal's.
+  // script(1) gives the batch a terminal; its output is the terminal's. (It is in bsdutils,
+  // which Debian marks Essential: always there.)
   const std::string cmd = "script -qec \"" + kBinary + " batch " + plan.string() + " --db " +
                           path("b.sqlite").string() + " -j 1\" /dev/null > " +
                           path("tty.txt").string();

@@ -222,10 +222,10 @@ double worst_fit(std::span<const Vector2d> pts) {
 // still splits at its farthest point. An explicit stack: a long scan must not recurse deeply.
 std::vector<std::size_t> split_points(std::span<const Vector2d> pts, double tolerance) {
   std::vector<std::size_t> breaks{0, pts.size() - 1};
-  std::vector<std::pair<std::size_t, std::size_t>> todo{{0, pts.size() - 1}};
-  while (!todo.empty()) {
-    const auto [i, j] = todo.back();
-    todo.pop_back();
+  std::vector<std::pair<std::size_t, std::size_t>> spans{{0, pts.size() - 1}};
+  while (!spans.empty()) {
+    const auto [i, j] = spans.back();
+    spans.pop_back();
     double worst = tolerance;
     std::size_t at = i;
     for (std::size_t k = i + 1; k < j; ++k) {
@@ -237,8 +237,8 @@ std::vector<std::size_t> split_points(std::span<const Vector2d> pts, double tole
     }
     if (at == i) continue;
     breaks.push_back(at);
-    todo.emplace_back(i, at);
-    todo.emplace_back(at, j);
+    spans.emplace_back(i, at);
+    spans.emplace_back(at, j);
   }
   std::sort(breaks.begin(), breaks.end());
   return breaks;
