@@ -288,8 +288,72 @@ TEST(SectionProgram, PlannedStepWithNeighboursAndIntuitiveSection) {
   su.intuitive = line_section({0.0, 0.0}, {0.95, 0.12}, 1.0, 2.0, {0.0, 0.05});
   su.problem.intuitive = &su.intuitive;
   const auto prog = su.program(false);
-  // Per sample: + separation, + connection, + deviation.
-  check_program(su, *prog, {.per_sample = 4 + 1 + 1 + 1, .inequalities = 7 * 14 + 7});
+  // Per sample: + separation, + connection. The intuitive section shares the basis, so the
+  // deviation is bounded on the 6 free control points, after the speed rows (extra rows).
+  check_program(su, *prog, {.per_sample = 4 + 1 + 1, .inequalities = 6 * 14 + 7 + 6});
+}
+
+TEST(SectionProgram, DeviationOnTheControlPointsBoundsItEverywhere) {
+  // |P_i - Q_i|^2 / eps^2 - 1 per free point; where every row holds, the planned section is
+  // within max_deviation of the intuitive one at every time (convex hull), checked densely.
+  Rig su;
+  su.intuitive = line_section({0.0, 0.0}, {0.95, 0.12}, 1.0, 2.0, {0.0, 0.05});
+  su.problem.intuitive = &su.intuitive;
+  const auto prog = su.program(false);
+  ASSERT_EQ(prog->per_sample(), 4);
+  const auto x = generic_x(*prog);
+  std::vector<double> g(static_cast<std::size_t>(prog->inequalities()));
+  prog->inequality(x.data(), g.data(), nullptr);
+  const Section planned = prog->section(x.data());
+  const double eps = su.params.max_deviation;
+  const double* rows = g.data() + g.size() - 6;
+  for (int i = 2; i < 8; ++i) {
+    const double d = (planned.points[static_cast<std::size_t>(i)] -
+                      su.intuitive.points[static_cast<std::size_t>(i)])
+                         .norm();
+    EXPECT_NEAR(rows[i - 2], d * d / (eps * eps) - 1.0, 1e-12) << i;
+  }
+  // Where every row holds, the bound holds between the samples too.
+  std::vector<double> y = x;
+  const std::vector<double> q = [&] {
+    std::vector<double> v(x.size());
+    for (int i = 2; i < 8; ++i) {
+      v[static_cast<std::size_t>(2 * (i - 2))] =
+          su.intuitive.points[static_cast<std::size_t>(i)].x();
+      v[static_cast<std::size_t>(2 * (i - 2) + 1)] =
+          su.intuitive.points[static_cast<std::size_t>(i)].y();
+    }
+    return v;
+  }();
+  const auto worst_at = [&](double share) {
+    for (std::size_t k = 0; k < y.size(); ++k) y[k] = q[k] + share * (x[k] - q[k]);
+    prog->inequality(y.data(), g.data(), nullptr);
+    return *std::max_element(g.end() - 6, g.end());
+  };
+  // Moved away from (or toward) the intuitive section until it is on the bound.
+  double lo = 0.0, hi = 1.0;
+  while (worst_at(hi) <= 0.0) hi *= 2.0;
+  for (int k = 0; k < 40; ++k) (worst_at(0.5 * (lo + hi)) <= 0.0 ? lo : hi) = 0.5 * (lo + hi);
+  const double worst_row = worst_at(lo);
+  ASSERT_LE(worst_row, 0.0);
+  EXPECT_GT(worst_row, -1e-6);  // on the bound, so that the check below means something
+  const Section near = prog->section(y.data());
+  for (int k = 0; k <= 400; ++k) {
+    const double t = 1.0 + 2.0 * k / 400.0;
+    EXPECT_LE((flat_at(near, t).z - flat_at(su.intuitive, t).z).norm(), eps + 1e-12) << t;
+  }
+  check_all_gradients(su, *prog, x);
+}
+
+TEST(SectionProgram, DeviationFromASectionOfAnotherShapeIsSampled) {
+  // An intuitive section that does not share the planned one's basis (another duration, or a
+  // braking arc) is compared at the samples: one row per sample.
+  Rig su;
+  su.intuitive = line_section({0.0, 0.0}, {0.95, 0.12}, 1.0, 2.5, {0.0, 0.05});
+  su.problem.intuitive = &su.intuitive;
+  check_program(su, *su.program(false), {.per_sample = 4 + 1, .inequalities = 5 * 14 + 7});
+  su.intuitive = braking_section(Reference{{0.0, 0.0, 0.1}, {0.3, 0.2}}, 1.0, 0.5, 2.0);
+  check_program(su, *su.program(false), {.per_sample = 4 + 1, .inequalities = 5 * 14 + 7});
 }
 
 TEST(SectionProgram, AddedSamplesAddRows) {

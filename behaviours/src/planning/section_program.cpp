@@ -142,9 +142,15 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
       wall_clearances_[static_cast<std::size_t>(k)] = clearance(d[k]);
     }
   }
+  // The deviation from the intuitive section: on the control points when both sections share
+  // the basis (the usual case: planned at the same tau over the same horizon), else sampled.
+  const Section* own = problem.intuitive;
+  deviation_on_points_ = own && !final_ && own->kind == Section::Kind::spline && own->count == n &&
+                         own->degree == basis.degree() && own->start == problem.start &&
+                         own->duration == problem.horizon;
   per_sample_ = 4 + (problem.max_curvature ? 2 : 0) + static_cast<int>(obstacles_.size()) +
                 static_cast<int>(std::count(walls_.begin(), walls_.end(), true)) +
-                (problem.intuitive ? 1 : 0);
+                (own && !deviation_on_points_ ? 1 : 0);
   // A neighbour brings its rows only where they can matter: separation when its section comes
   // within reach of this one (|z_j(t) - z_i(tau)| - v_max (t - tau) <= separation, with some
   // slack), the radio range when it can get out of range.
@@ -162,7 +168,8 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
     per_sample_ += (avoid_.back() ? 1 : 0) + (connect_.back() ? 1 : 0);
   }
   // The speed limit also on the derivative's control points (n - 1 rows, below).
-  extra_rows_ = (at_rest_ ? 2 : 0) + (goal_heading_ ? 1 : 0) + (n - 1);
+  extra_rows_ = (at_rest_ ? 2 : 0) + (goal_heading_ ? 1 : 0) + (n - 1) +
+                (deviation_on_points_ ? variables_ / 2 : 0);
   cache_others(0);
 }
 
@@ -176,7 +183,7 @@ void SectionProgram::cache_others(std::size_t from_sample) {
     const double t = problem_.start + samples_[k].s * problem_.horizon;
     for (std::size_t i = 0; i < problem_.neighbours.size(); ++i)
       if (avoid_[i] || connect_[i]) others_[k * per + i] = flat_at(problem_.neighbours[i].trajectory, t);
-    if (problem_.intuitive) others_[k * per + per - 1] = flat_at(*problem_.intuitive, t);
+    if (problem_.intuitive && !deviation_on_points_) others_[k * per + per - 1] = flat_at(*problem_.intuitive, t);
   }
 }
 
@@ -502,7 +509,7 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
     if (avoid_[i]) against(nb.trajectory, known, problem_.radius + nb.radius + params_.neighbour_margin, true);
     if (connect_[i]) against(nb.trajectory, known, problem_.comm_range - params_.neighbour_margin, false);
   }
-  if (problem_.intuitive)
+  if (problem_.intuitive && !deviation_on_points_)
     against(*problem_.intuitive, others ? others + problem_.neighbours.size() : nullptr, params_.max_deviation, false);
 }
 
@@ -580,6 +587,23 @@ void SectionProgram::extra_rows(const Curve& cv, double* out, double* jac) const
         J[duration_var_] += -2.0 * k * e.squaredNorm() / cv.T + 2.0 * k * e.dot(de);
       }
     });
+  }
+  if (deviation_on_points_) {
+    // |z - z_int| <= max_deviation everywhere: z - z_int is the B-spline of the differences of
+    // the control points and stays in their convex hull (The NURBS Book, eq. 3.8), so
+    // |P_i - Q_i|^2 / eps^2 - 1 <= 0 on the free points suffices (P0 and P1 are the same in
+    // both, fixed by the start). A row per point on its two variables, rather than a row per
+    // sample on all of them: SLSQP's subproblems are lighter, and the bound holds between samples.
+    const double inv_eps2 = 1.0 / (params_.max_deviation * params_.max_deviation);
+    for (int i = 0; i < n; ++i) {
+      const Point& pt = points_[static_cast<std::size_t>(i)];
+      if (pt.var < 0) continue;
+      const Vector2d e = cv.P[static_cast<std::size_t>(i)] - problem_.intuitive->points[static_cast<std::size_t>(i)];
+      emit(inv_eps2 * e.squaredNorm() - 1.0, [&](double* J) {
+        J[pt.var] += 2.0 * inv_eps2 * e.x();
+        J[pt.var + 1] += 2.0 * inv_eps2 * e.y();
+      });
+    }
   }
 }
 

@@ -94,6 +94,7 @@ class SectionProgram {
   bool at_rest_;  // starts (about) at rest: the heading is kept through z''
   bool goal_heading_ = false;
   bool straight_start_ = false;  // a car from rest: its first span is straight (see equality())
+  bool deviation_on_points_ = false;  // the deviation rows are on the control points (extra rows)
   std::vector<Point> points_;
   int variables_ = 0;
   int duration_var_ = -1;
