@@ -9,7 +9,13 @@ add_library(robocoop_environment
   src/sensors.cpp
   src/radio.cpp
   src/simulator.cpp
+  # Real hardware (docs/connector.md): rosbridge v2 over WebSocket.
+  src/connectors/rosbridge_protocol.cpp
+  src/connectors/websocket_link.cpp
+  src/connectors/websocket_server.cpp
+  src/connectors/websocket_client.cpp
 )
 target_include_directories(robocoop_environment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(robocoop_environment PUBLIC robocoop_behaviours Eigen3::Eigen
+                      nlohmann_json::nlohmann_json Threads::Threads
                       PRIVATE Boost::headers robocoop_options)

@@ -10,5 +10,11 @@ robocoop_test(test_environment
     test_simulator.cpp
     test_robot_grid.cpp
     test_random.cpp
+    test_rosbridge_protocol.cpp
   LIBS robocoop_environment
+)
+# The connector's WebSocket transport, against misbehaving peers written with Beast itself.
+robocoop_test(test_connector_links
+  SOURCES test_websocket_link.cpp
+  LIBS robocoop_environment Boost::headers Threads::Threads
 )

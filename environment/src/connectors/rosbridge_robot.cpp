@@ -1,0 +1,335 @@
+// One robot's body through rosbridge; the header says what each reading means here and why.
+#include "robocoop/environment/connectors/rosbridge_robot.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <utility>
+#include <variant>
+
+namespace robocoop::environment::connectors {
+
+namespace {
+
+using behaviours::Twist;
+using behaviours::wrap_angle;
+
+// Queue only the latest sensor message at rosbridge when the link is slow: an old reading is
+// worth less than a new one. Swarm messages are each worth having: no queue, no throttle.
+constexpr std::int64_t kSensorQueue = 1;
+constexpr std::int64_t kSwarmQueue = 0;
+
+std::string seconds_text(double s) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g", s);
+  return buffer;
+}
+
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+void check(const ConnectorConfig& c, const RosbridgeRobotSpec& s) {
+  if (!(c.timeout > 0.0) || !std::isfinite(c.timeout))
+    throw std::invalid_argument("RosbridgeRobot: connector timeout must be positive and finite");
+  if (!(s.radio.range >= 0.0))
+    throw std::invalid_argument("RosbridgeRobot: radio range must be >= 0");
+  if (!(s.radio.loss >= 0.0 && s.radio.loss <= 1.0))
+    throw std::invalid_argument("RosbridgeRobot: radio loss must be in [0, 1]");
+  if (!(s.sensor_range >= 0.0) || !std::isfinite(s.sensor_range))
+    throw std::invalid_argument("RosbridgeRobot: sensor range must be >= 0 and finite");
+  if (s.max_inbox == 0) throw std::invalid_argument("RosbridgeRobot: max_inbox must be positive");
+}
+
+}  // namespace
+
+RosbridgeRobot::RosbridgeRobot(std::string url, ConnectorConfig config, RosbridgeRobotSpec spec)
+    : config_(std::move(config)),
+      spec_(std::move(spec)),
+      loss_rng_(Rng::stream(spec_.radio.seed, spec_.index, Purpose::radio)) {
+  check(config_, spec_);
+  const std::string& ns = config_.ns.empty() ? spec_.id : config_.ns;
+  cmd_vel_topic_ = resolve_topic(ns, config_.cmd_vel);
+  odom_topic_ = resolve_topic(ns, config_.odom);
+  scan_topic_ = resolve_topic(ns, config_.scan);
+  compass_topic_ = resolve_topic(ns, config_.compass);
+  swarm_topic_ = resolve_topic(ns, config_.swarm);
+  for (const std::string& landmark : spec_.landmarks)
+    bearing_topics_.push_back(resolve_topic(ns, config_.bearing + "/" + landmark));
+
+  // Two readings on one topic could not be told apart: a configuration error, said at once.
+  const auto route = [this](const std::string& topic, Route r) {
+    if (!routes_.emplace(topic, r).second)
+      throw std::invalid_argument("RosbridgeRobot: topic '" + topic +
+                                  "' is subscribed for two readings");
+  };
+  route(odom_topic_, {TopicKind::odometry});
+  route(scan_topic_, {TopicKind::scan});
+  route(compass_topic_, {TopicKind::compass});
+  for (std::size_t k = 0; k < bearing_topics_.size(); ++k)
+    route(bearing_topics_[k], {TopicKind::bearing, static_cast<std::uint32_t>(k)});
+  route(swarm_topic_, {TopicKind::swarm});
+  bearings_.resize(bearing_topics_.size());
+
+  if (spec_.world) map_.emplace(spec_.world->bounds, spec_.world->obstacles);
+
+  LinkLimits limits;
+  limits.max_frame_bytes = config_.max_frame_bytes;
+  limits.max_queue = config_.max_queue;
+  const Backoff backoff{config_.backoff_initial, config_.backoff_max, 2.0};
+  // The greeting goes to the client's constructor, so it precedes everything on the first
+  // connection as on every later one.
+  client_ = std::make_unique<WebSocketClient>(std::move(url), limits, backoff, greeting());
+}
+
+RosbridgeRobot::~RosbridgeRobot() = default;
+
+std::vector<std::string> RosbridgeRobot::greeting() const {
+  const RosVersion ros = config_.ros;
+  const std::string float64 = ros_type(kFloat64Type, ros);
+  std::vector<std::string> frames;
+  frames.push_back(encode(Advertise{
+      cmd_vel_topic_, ros_type(config_.twist_stamped ? kTwistStampedType : kTwistType, ros), {}}));
+  frames.push_back(encode(Advertise{swarm_topic_, ros_type(kStringType, ros), {}}));
+  const auto subscribe = [&](const std::string& topic, std::string type, std::int64_t queue) {
+    Subscribe s;
+    s.topic = topic;
+    s.type = std::move(type);
+    s.queue_length = queue;
+    frames.push_back(encode(s));
+  };
+  subscribe(odom_topic_, ros_type(kOdometryType, ros), kSensorQueue);
+  subscribe(scan_topic_, ros_type(kLaserScanType, ros), kSensorQueue);
+  subscribe(compass_topic_, float64, kSensorQueue);
+  for (const std::string& topic : bearing_topics_) subscribe(topic, float64, kSensorQueue);
+  subscribe(swarm_topic_, ros_type(kStringType, ros), kSwarmQueue);
+  return frames;
+}
+
+double RosbridgeRobot::now() const {
+  return spec_.clock ? spec_.clock() : steady_seconds();
+}
+
+bool RosbridgeRobot::connected() const {
+  return client_->connected();
+}
+
+void RosbridgeRobot::poll() {
+  const double t = now();
+  for (Incoming& in : client_->drain()) {
+    switch (in.kind) {
+      case Incoming::Kind::opened:
+        link_up_ = true;
+        // The greeting has gone first; then stop the body, whatever the last agent told it.
+        if (stale_) publish_command({});
+        break;
+      case Incoming::Kind::closed:
+        link_up_ = false;
+        if (has_odometry_ && !stale_) go_stale("link down: " + in.text, t);
+        break;
+      case Incoming::Kind::message:
+        handle(in.text, t);
+        break;
+    }
+  }
+  watch(t);
+}
+
+void RosbridgeRobot::handle(const std::string& text, double t) {
+  Frame frame = decode_frame(text);
+  if (std::holds_alternative<DecodeError>(frame)) {
+    ++counters_.bad_frames;
+    return;
+  }
+  Publish* publish = std::get_if<Publish>(&frame);
+  const auto route = publish ? routes_.find(publish->topic) : routes_.end();
+  if (route == routes_.end()) {
+    ++counters_.ignored_frames;  // rosbridge status messages, other topics, ...
+    return;
+  }
+  const nlohmann::json& msg = publish->msg;
+  switch (route->second.kind) {
+    case TopicKind::odometry:
+      on_odometry(msg, t);
+      break;
+    case TopicKind::scan: {
+      Decoded<RangeScan> scan = decode_laser_scan(msg);
+      if (auto* s = std::get_if<RangeScan>(&scan)) {
+        scan_ = std::move(*s);
+        scan_is_new_ = true;
+        ++counters_.scans;
+      } else {
+        ++counters_.bad_scan;
+      }
+      break;
+    }
+    case TopicKind::compass: {
+      const Decoded<double> value = decode_float64(msg);
+      if (const double* v = std::get_if<double>(&value))
+        compass_ = wrap_angle(*v);
+      else
+        ++counters_.bad_compass;
+      break;
+    }
+    case TopicKind::bearing: {
+      const Decoded<double> value = decode_float64(msg);
+      if (const double* v = std::get_if<double>(&value))
+        bearings_[route->second.landmark] = wrap_angle(*v);  // the latest since the last read
+      else
+        ++counters_.bad_bearing;
+      break;
+    }
+    case TopicKind::swarm:
+      on_swarm(msg);
+      break;
+  }
+}
+
+void RosbridgeRobot::on_odometry(const nlohmann::json& msg, double t) {
+  const Decoded<OdometryMessage> decoded = decode_odometry(msg);
+  const auto* odom = std::get_if<OdometryMessage>(&decoded);
+  if (!odom) {
+    ++counters_.bad_odometry;
+    return;
+  }
+  // Not newer: a replay or a body whose clock went back. Taking it would run the robot's clock
+  // backwards, and it proves nothing about the body being alive now.
+  if (has_odometry_ && !(odom->stamp > last_stamp_)) {
+    ++counters_.old_odometry;
+    return;
+  }
+  const bool first = !has_odometry_;
+  has_odometry_ = true;
+  last_stamp_ = odom->stamp;
+  pose_ = odom->pose;
+  odom_twist_ = odom->twist;
+  last_odom_wall_ = t;
+  ++counters_.odometry;
+  if (stale_ && link_up_) {
+    stale_ = false;
+    if (!first) {
+      ++counters_.resumes;
+      events_.push_back({last_stamp_, "connector_resumed",
+                         "fresh odometry after " + seconds_text(t - stale_since_) + " s stopped"});
+    }
+  }
+}
+
+void RosbridgeRobot::on_swarm(const nlohmann::json& msg) {
+  Decoded<SwarmMessage> decoded = decode_swarm_message(msg);
+  auto* message = std::get_if<SwarmMessage>(&decoded);
+  if (!message) {
+    ++counters_.bad_swarm;
+    return;
+  }
+  if (message->sender == spec_.index) {
+    ++counters_.swarm_own;  // rosbridge echoes what we publish on a topic we subscribe to
+    return;
+  }
+  // Without its own pose the robot cannot tell the distance: the message is kept.
+  if (has_odometry_ && std::isfinite(spec_.radio.range) &&
+      std::hypot(message->pose.x - pose_.x, message->pose.y - pose_.y) > spec_.radio.range) {
+    ++counters_.swarm_out_of_range;
+    return;
+  }
+  if (spec_.radio.loss > 0.0 && loss_rng_.bernoulli(spec_.radio.loss)) {
+    ++counters_.swarm_lost;
+    return;
+  }
+  if (inbox_.size() >= spec_.max_inbox) {
+    inbox_.erase(inbox_.begin());
+    ++counters_.swarm_overflow;
+  }
+  inbox_.push_back(std::move(*message));
+  ++counters_.swarm_delivered;
+}
+
+void RosbridgeRobot::watch(double t) {
+  // Before the first odometry the robot is stale already (waiting), without an event.
+  if (!has_odometry_ || stale_) return;
+  if (!link_up_)
+    go_stale("link down", t);
+  else if (t - last_odom_wall_ > config_.timeout)
+    go_stale("no odometry for " + seconds_text(t - last_odom_wall_) + " s (timeout " +
+                 seconds_text(config_.timeout) + " s)",
+             t);
+}
+
+void RosbridgeRobot::go_stale(const std::string& why, double t) {
+  stale_ = true;
+  stale_since_ = t;
+  ++counters_.timeouts;
+  events_.push_back({last_stamp_, "connector_timeout", why});
+  if (link_up_) publish_command({});
+}
+
+void RosbridgeRobot::publish_command(const Twist& command) {
+  nlohmann::json msg =
+      config_.twist_stamped
+          ? encode_twist_stamped({std::nullopt, "base_link", command}, config_.ros)
+          : encode_twist(command);
+  client_->send(encode(Publish{cmd_vel_topic_, std::move(msg), std::nullopt}));
+}
+
+const Measurements& RosbridgeRobot::read() {
+  poll();
+  m_.time = has_odometry_ ? last_stamp_ : 0.0;
+  m_.odometry = has_odometry_ ? OdometryReading{last_stamp_, odom_twist_.v, odom_twist_.w}
+                              : OdometryReading{};
+  m_.compass = compass_;
+  m_.bearings.clear();
+  for (std::size_t k = 0; k < bearings_.size(); ++k) {
+    if (bearings_[k]) m_.bearings.push_back({static_cast<std::uint32_t>(k), *bearings_[k]});
+    bearings_[k].reset();
+  }
+  if (scan_is_new_) std::swap(m_.scan, scan_);
+  m_.scan_is_new = scan_is_new_;
+  scan_is_new_ = false;
+
+  m_.obstacles.clear();
+  if (map_ && has_odometry_) {
+    const double reach = spec_.sensor_range > 0.0 ? spec_.sensor_range : m_.scan.range_max;
+    const Vec2 origin(pose_.x, pose_.y);
+    const Vec2 box(reach, reach);
+    if (origin.allFinite()) {
+      map_->candidates({origin - box, origin + box}, candidates_);
+      const auto obstacles = map_->obstacles();
+      for (const int k : candidates_) {
+        const Obstacle& o = obstacles[static_cast<std::size_t>(k)];
+        if (signed_distance(origin, o) <= reach) m_.obstacles.push_back(o.shape);
+      }
+    }
+  }
+  m_.ground_truth = has_odometry_ ? std::optional(pose_) : std::nullopt;
+  m_.inbox.clear();
+  m_.inbox.swap(inbox_);
+  return m_;
+}
+
+void RosbridgeRobot::write(const Twist& command) {
+  // Draining here too keeps the watchdog current when the blocks took long since read(); the
+  // readings it takes wait for the next read().
+  poll();
+  const bool finite = std::isfinite(command.v) && std::isfinite(command.w);
+  publish_command(stale_ || !finite ? Twist{} : command);
+}
+
+void RosbridgeRobot::broadcast(const SwarmMessage& message) {
+  SwarmMessage out = message;
+  out.sender = spec_.index;
+  client_->send(encode(Publish{swarm_topic_, encode_swarm_message(out), std::nullopt}));
+}
+
+std::vector<ConnectorEvent> RosbridgeRobot::take_events() {
+  return std::exchange(events_, {});
+}
+
+RosbridgeRobotStats RosbridgeRobot::stats() const {
+  RosbridgeRobotStats s = counters_;
+  s.link = client_->stats();
+  return s;
+}
+
+}  // namespace robocoop::environment::connectors
