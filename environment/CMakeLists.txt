@@ -14,6 +14,8 @@ add_library(robocoop_environment
   src/connectors/websocket_link.cpp
   src/connectors/websocket_server.cpp
   src/connectors/websocket_client.cpp
+  src/connectors/rosbridge_broker.cpp
+  src/connectors/rosbridge_robot.cpp
 )
 target_include_directories(robocoop_environment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(robocoop_environment PUBLIC robocoop_behaviours Eigen3::Eigen

@@ -17,6 +17,7 @@ add_library(robocoop_experiments
   src/ioda_yaml.cpp
   src/worker_pool.cpp
   src/runner.cpp
+  src/fleet.cpp
   src/database.cpp
   src/summary.cpp
   src/trajectory_plot.cpp
@@ -32,6 +33,9 @@ add_library(robocoop_experiments
   src/cli/report_command.cpp
   src/cli/run_command.cpp
   src/cli/check_command.cpp
+  src/cli/scenario_input.cpp
+  src/cli/agent_command.cpp
+  src/cli/serve_sim_command.cpp
 )
 target_include_directories(robocoop_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -12,6 +12,7 @@
 #include "robocoop/environment/random.hpp"
 #include "robocoop/environment/simulator.hpp"
 #include "robocoop/interactions/ioda_strategy.hpp"
+#include "fleet.hpp"
 #include "worker_pool.hpp"
 
 namespace robocoop::experiments {
@@ -25,28 +26,6 @@ std::optional<double> RunResult::metric(const std::string& name) const {
 namespace {
 
 constexpr std::size_t kFlushRows = 1000;
-
-std::vector<environment::BodySpec> bodies_of(const Scenario& sc) {
-  std::vector<environment::BodySpec> bodies;
-  bodies.reserve(sc.agents.size());
-  for (const AgentSpec& a : sc.agents) {
-    const FamilySpec& f = sc.families[a.family];
-    environment::BodySpec& b = bodies.emplace_back();
-    b.id = a.id;
-    b.radius = f.robot.radius;
-    b.sensors = f.sensors;
-    b.start = a.pose;
-    // A car steers (within its steering limit) instead of driving two wheels apart.
-    if (f.robot.car_like) {
-      b.car_like = f.robot.car_like;
-    } else {
-      b.wheels = environment::WheelDrive{f.robot.wheels, f.robot.wheel_loop};
-    }
-  }
-  for (const DisturbanceSpec& d : sc.disturbances)
-    bodies[d.agent].disturbances.push_back(d.disturbance);
-  return bodies;
-}
 
 // The q-quantile of the values (nearest rank).
 double percentile(std::vector<double> v, double q) {
@@ -81,32 +60,11 @@ class Simulation::Run {
         last_step_(static_cast<std::uint64_t>(std::llround(sc.duration / sc.timing.physics_dt))) {
     const agents::RobotTiming timing{sc.timing.control_dt, sc.timing.strategy_period,
                                      sc.timing.horizon};
-    // Every robot's Strategy block runs the scenario's IODA program on its own engine, with its
-    // own random stream; the program's families are the scenario's, in the same order.
-    auto family_of = std::make_shared<std::vector<std::uint32_t>>();
-    for (const AgentSpec& a : sc.agents) family_of->push_back(static_cast<std::uint32_t>(a.family));
+    const auto family_of = families_of(sc);
     for (std::size_t i = 0; i < sc.agents.size(); ++i) {
       const AgentSpec& a = sc.agents[i];
       const FamilySpec& f = sc.families[a.family];
-      agents::RobotTask task;
-      // The baselines that start from the true start are given it; no other method is.
-      if (f.robot.localisation == agents::LocalisationMethod::odometry ||
-          f.robot.localisation == agents::LocalisationMethod::ekf_bearing)
-        task.start = a.pose;
-      task.goal = a.goal;
-      task.goal_heading = a.goal_heading;
-      if (a.leader) task.leader = static_cast<std::uint32_t>(*a.leader);
-      task.follow_nearest = a.follow_nearest;
-      task.offset = a.offset;
-      std::unique_ptr<agents::StrategyBlock> strategy;
-      if (sc.strategy) {
-        auto rng = std::make_shared<environment::Rng>(
-            environment::Rng::stream(sc.seed, i, environment::Purpose::strategy));
-        strategy = std::make_unique<interactions::IodaStrategy>(sc.strategy, family_of, f.strategy,
-                                                                [rng] { return rng->next(); });
-      }
-      robots_.emplace_back(static_cast<std::uint32_t>(i), f.robot, task, timing,
-                           std::move(strategy));
+      robots_.push_back(make_robot(sc, i, timing, family_of));
       energy_.emplace_back(f.energy);
       if (a.goal) ++with_goal_;
       if (a.leader || a.follow_nearest) has_followers_ = true;

@@ -2,6 +2,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -363,6 +364,85 @@ void read_localisation(MapReader m, agents::RobotConfig& c,
   m.finish();
 }
 
+// A ROS graph resource name, as rosbridge passes it on: letters, digits, '_' and '/'
+// separators, no empty part (ROS 2 design "Topic and Service name mapping"). `absolute_ok`:
+// a leading '/' is allowed.
+bool valid_ros_name(std::string_view name, bool absolute_ok) {
+  if (name.empty()) return false;
+  if (name.front() == '/') {
+    if (!absolute_ok) return false;
+    name.remove_prefix(1);
+  }
+  if (name.empty() || name.back() == '/' || std::isdigit(static_cast<unsigned char>(name.front())))
+    return false;
+  char previous = '/';
+  for (const char ch : name) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/';
+    if (!ok || (ch == '/' && previous == '/')) return false;
+    previous = ch;
+  }
+  return true;
+}
+
+// The `connector:` section (docs/connector.md), over `base` (the family's, for a robot's own).
+environment::connectors::ConnectorConfig read_connector(MapReader r,
+                                                        environment::connectors::ConnectorConfig c) {
+  namespace cn = environment::connectors;
+  const auto name = [&](MapReader& m, std::string_view key, const std::string& def,
+                        std::string_view doc, bool absolute_ok) {
+    std::string v = m.text_or(key, def, doc);
+    if (!v.empty() && !valid_ros_name(v, absolute_ok))
+      m.error(key, "'" + config::join_path(m.path(), key) + "': '" + v +
+                       "' is not a ROS name (letters, digits, '_', '/' between parts)");
+    return v;
+  };
+  c.ns = name(r, "namespace", c.ns, "the robot's ROS namespace: topics /<namespace>/<name>; "
+              "default: the robot's id", false);
+  c.ros = r.choice("ros", c.ros == cn::RosVersion::ros1 ? "ros1" : "ros2", {"ros1", "ros2"},
+                   "ROS version behind the rosbridge server (header stamps, type names)") == "ros1"
+              ? cn::RosVersion::ros1
+              : cn::RosVersion::ros2;
+  c.twist_stamped = r.boolean("twist_stamped", c.twist_stamped,
+                              "command with geometry_msgs/TwistStamped (ROS 2 Jazzy's "
+                              "diff_drive_controller) rather than Twist");
+  {
+    MapReader m = r.map("topics");
+    c.cmd_vel = name(m, "cmd_vel", c.cmd_vel, "velocity command (published)", true);
+    c.odom = name(m, "odom", c.odom, "nav_msgs/Odometry (subscribed)", true);
+    c.scan = name(m, "scan", c.scan, "sensor_msgs/LaserScan (subscribed)", true);
+    c.compass = name(m, "compass", c.compass, "std_msgs/Float64 heading, rad (subscribed)", true);
+    c.bearing = name(m, "bearing", c.bearing,
+                     "std_msgs/Float64 landmark bearings, rad, one topic <bearing>/<landmark id> "
+                     "(subscribed)",
+                     true);
+    c.swarm = name(m, "swarm", c.swarm, "std_msgs/String swarm messages, shared by the fleet", true);
+    for (const std::string* t : {&c.cmd_vel, &c.odom, &c.scan, &c.compass, &c.bearing, &c.swarm})
+      if (t->empty()) m.error_here("'" + m.path() + "': a topic name cannot be empty");
+    m.finish();
+  }
+  c.timeout = r.number("timeout", c.timeout, config::Range{0.01, 60.0, false, false},
+                       "watchdog: no odometry for this long (s) and the robot is stopped");
+  c.max_frame_bytes = static_cast<std::size_t>(
+      r.integer("max_frame_bytes", static_cast<long long>(c.max_frame_bytes), 1024,
+                static_cast<long long>(cn::kMaxFrameBytes),
+                "a larger frame from the peer closes the connection, bytes"));
+  c.max_queue = static_cast<std::size_t>(
+      r.integer("max_queue", static_cast<long long>(c.max_queue), 1, 1000000,
+                "frames queued per direction; when full the oldest is dropped"));
+  {
+    MapReader m = r.map("backoff");
+    c.backoff_initial = m.number("initial", c.backoff_initial, config::Range{0.001, 60.0, false, false},
+                                 "first wait before reconnecting, s");
+    c.backoff_max = m.number("max", c.backoff_max, config::Range{0.001, 600.0, false, false},
+                             "longest wait between reconnection attempts, s (doubling up to it)");
+    if (c.backoff_max < c.backoff_initial)
+      m.error("max", "'" + config::join_path(m.path(), "max") + "' is below 'initial'");
+    m.finish();
+  }
+  r.finish();
+  return c;
+}
+
 FamilySpec read_family(MapReader r, const std::string& name, const Timing& timing,
                        const environment::WorldSpec& world, bool map_known) {
   FamilySpec f;
@@ -599,6 +679,7 @@ FamilySpec read_family(MapReader r, const std::string& name, const Timing& timin
                                     "an intermediate objective is reached within this, m");
     m.finish();
   }
+  f.connector = read_connector(r.map("connector"), {});
   r.finish();
   return f;
 }
@@ -660,6 +741,10 @@ void read_single_agent(MapReader r, const std::vector<FamilySpec>& families,
       r.text("leader", "id of the robot this one follows, or `nearest` (the closest robot)", false);
   const bool has_offset = r.present("offset");
   a.offset = r.point("offset", Vector2d(0, 0), "formation slot in the leader's frame [x, y], m");
+  // Its own connector settings, over its family's (a real robot's namespace, say).
+  if (r.present("connector"))
+    a.connector = read_connector(r.map("connector"), family ? families[*family].connector
+                                                            : environment::connectors::ConnectorConfig{});
   r.finish();
   if (leader && a.goal) r.error("goal", "a follower (with 'leader') has no goal of its own");
   if (leader && family && families[*family].model == kCarLike)

@@ -1,3 +1,6 @@
 # End-to-end: the built command line on shipped scenarios, results checked in the database.
 robocoop_test(test_cli SOURCES test_cli.cpp LIBS SQLite::SQLite3)
 add_dependencies(test_cli robocoop)
+# End to end through the connector: serve-sim and one agent process per robot on loopback.
+robocoop_test(test_connector_cli SOURCES test_connector_cli.cpp LIBS robocoop_environment)
+add_dependencies(test_connector_cli robocoop)

@@ -13,8 +13,9 @@ robocoop_test(test_environment
     test_rosbridge_protocol.cpp
   LIBS robocoop_environment
 )
-# The connector's WebSocket transport, against misbehaving peers written with Beast itself.
+# The connector: its WebSocket transport (against misbehaving peers written with Beast itself),
+# the rosbridge broker behind serve-sim, and the robot's body behind an agent.
 robocoop_test(test_connector_links
-  SOURCES test_websocket_link.cpp
+  SOURCES test_websocket_link.cpp test_rosbridge_broker.cpp test_rosbridge_robot.cpp
   LIBS robocoop_environment Boost::headers Threads::Threads
 )

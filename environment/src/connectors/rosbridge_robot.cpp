@@ -27,8 +27,7 @@ std::string seconds_text(double s) {
 }
 
 double steady_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 void check(const ConnectorConfig& c, const RosbridgeRobotSpec& s) {
@@ -266,10 +265,9 @@ void RosbridgeRobot::go_stale(const std::string& why, double t) {
 }
 
 void RosbridgeRobot::publish_command(const Twist& command) {
-  nlohmann::json msg =
-      config_.twist_stamped
-          ? encode_twist_stamped({std::nullopt, "base_link", command}, config_.ros)
-          : encode_twist(command);
+  nlohmann::json msg = config_.twist_stamped
+                           ? encode_twist_stamped({std::nullopt, "base_link", command}, config_.ros)
+                           : encode_twist(command);
   client_->send(encode(Publish{cmd_vel_topic_, std::move(msg), std::nullopt}));
 }
 

@@ -79,6 +79,31 @@ int run_cli(int argc, char** argv) {
       "--explain", check.explain,
       "print every setting with its value and meaning (the defaults when no file is given)");
 
+  cli::AgentArgs agent;
+  CLI::App* agent_cmd = app.add_subcommand(
+      "agent", "run one robot's blocks against its body through rosbridge (docs/connector.md)");
+  agent_cmd->add_option("scenario", agent.scenario, "scenario file (YAML, robocoop: 1)")->required();
+  agent_cmd->add_option("--id", agent.id, "the robot this process is")->required();
+  agent_cmd->add_option("--connect", agent.connect, "the rosbridge server: ws://HOST:PORT")
+      ->required();
+  agent_cmd->add_option("--seed", agent.seed, "replace the scenario's seed");
+  agent_cmd->add_option("--set", agent.sets, "override a setting: path=value (repeatable)")
+      ->type_size(1)
+      ->allow_extra_args(false);
+
+  cli::ServeSimArgs serve;
+  CLI::App* serve_cmd = app.add_subcommand(
+      "serve-sim", "simulate a scenario's bodies in real time behind a rosbridge v2 server");
+  serve_cmd->add_option("scenario", serve.scenario, "scenario file (YAML, robocoop: 1)")->required();
+  serve_cmd->add_option("--listen", serve.listen,
+                        "HOST:PORT to listen on (default 127.0.0.1:9090; port 0: any free one)");
+  serve_cmd->add_option("--speed", serve.speed, "simulated seconds per wall-clock second")
+      ->check(CLI::Range(0.01, 1000.0));
+  serve_cmd->add_option("--seed", serve.seed, "replace the scenario's seed");
+  serve_cmd->add_option("--set", serve.sets, "override a setting: path=value (repeatable)")
+      ->type_size(1)
+      ->allow_extra_args(false);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -99,6 +124,8 @@ int run_cli(int argc, char** argv) {
     if (batch_cmd->parsed()) return cli::batch_command(batch);
     if (merge_cmd->parsed()) return cli::merge_command(merge);
     if (report_cmd->parsed()) return cli::report_command(report);
+    if (agent_cmd->parsed()) return cli::agent_command(agent);
+    if (serve_cmd->parsed()) return cli::serve_sim_command(serve);
   } catch (const std::filesystem::filesystem_error& e) {
     std::cerr << e.path1().string() << ":1:1: error: " << e.code().message() << "\n";
     return 2;

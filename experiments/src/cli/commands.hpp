@@ -5,7 +5,16 @@
 #include <string>
 #include <vector>
 
+namespace robocoop::experiments {
+struct Scenario;
+}
+
 namespace robocoop::experiments::cli {
+
+// The scenario a command runs, with its --set overrides and --seed; its warnings printed.
+// Throws InputError as load_scenario() does.
+Scenario load_command_scenario(const std::string& file, const std::vector<std::string>& sets,
+                               std::optional<std::uint64_t> seed);
 
 struct RunArgs {
   std::string scenario;
@@ -51,5 +60,24 @@ struct ReportArgs {
   std::string html;  // file, with run
 };
 int report_command(const ReportArgs& args);
+
+struct AgentArgs {
+  std::string scenario;
+  std::string id;
+  std::string connect;  // ws://HOST:PORT
+  std::string db;
+  std::optional<std::uint64_t> seed;
+  std::vector<std::string> sets;
+};
+int agent_command(const AgentArgs& args);
+
+struct ServeSimArgs {
+  std::string scenario;
+  std::string listen = "127.0.0.1:9090";
+  double speed = 1.0;
+  std::optional<std::uint64_t> seed;
+  std::vector<std::string> sets;
+};
+int serve_sim_command(const ServeSimArgs& args);
 
 }  // namespace robocoop::experiments::cli

@@ -67,11 +67,7 @@ class Keeping final : public RunSink {
 int run_command(const RunArgs& args) {
   Scenario sc;
   try {
-    LoadOptions options;
-    options.overrides = args.sets;
-    options.seed = args.seed;
-    sc = load_scenario(args.scenario, options);
-    for (const Diagnostic& w : sc.warnings) std::cerr << format_diagnostic(w, "warning") << "\n";
+    sc = load_command_scenario(args.scenario, args.sets, args.seed);
     check_output(args.db, "--db");
     check_output(args.svg, "--svg");
     check_output(args.html, "--html");

@@ -55,6 +55,8 @@ class Robot {
   const StrategyState& strategy() const { return strategy_state_; }
   double battery_level() const { return battery_.level(); }
   const PlannerStats& planner_stats() const { return planner_stats_; }
+  // What it knows of its neighbours: their last broadcasts.
+  const behaviours::NeighbourTable& neighbours() const { return neighbours_; }
   // The section the flatness planner has the robot execute now (invalid for other planners).
   const behaviours::Section& executing_section() const;
 

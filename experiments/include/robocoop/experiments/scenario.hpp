@@ -10,6 +10,7 @@
 #include "robocoop/agents/robot_config.hpp"
 #include "robocoop/behaviours/actuation/energy.hpp"
 #include "robocoop/engine/program.hpp"
+#include "robocoop/environment/connectors/connector_config.hpp"
 #include "robocoop/environment/radio.hpp"
 #include "robocoop/environment/sensors.hpp"
 #include "robocoop/environment/simulator.hpp"
@@ -40,6 +41,8 @@ struct FamilySpec {
   behaviours::EnergyModel energy;
   interactions::StrategyParams strategy;
   std::uint64_t scan_steps = 10;  // physics steps between range scans
+  // How its robots' bodies are reached through rosbridge (`robocoop agent`, `serve-sim`).
+  environment::connectors::ConnectorConfig connector;
   SourceLocation where;
 };
 
@@ -52,6 +55,8 @@ struct AgentSpec {
   std::optional<std::size_t> leader;  // index into Scenario::agents
   bool follow_nearest = false;        // `leader: nearest`: the local-leader rule
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  // Its own connector settings, when it has some (else its family's).
+  std::optional<environment::connectors::ConnectorConfig> connector;
   std::string group;          // the group that generated it, if any
   SourceLocation where;       // its entry (a group's entry for generated robots)
   SourceLocation pose_where;  // its pose (the entry for generated robots)
@@ -85,6 +90,16 @@ struct Scenario {
   std::vector<std::string> strategy_files;
   std::vector<Diagnostic> warnings;  // it loads, but perhaps not as meant (printed by the CLI)
 };
+
+// How robot `agent`'s body is reached (its own connector settings, else its family's), with
+// the namespace defaulting to its id.
+inline environment::connectors::ConnectorConfig connector_of(const Scenario& sc, std::size_t agent) {
+  const AgentSpec& a = sc.agents[agent];
+  environment::connectors::ConnectorConfig c =
+      a.connector ? *a.connector : sc.families[a.family].connector;
+  if (c.ns.empty()) c.ns = a.id;
+  return c;
+}
 
 struct LoadOptions {
   std::vector<std::string> overrides;  // --set key=value

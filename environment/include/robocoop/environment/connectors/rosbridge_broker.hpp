@@ -79,7 +79,8 @@ struct BrokerConnectionStats {
 class RosbridgeBroker {
  public:
   // Listens on host:port (port 0 = ephemeral); throws as WebSocketServer does, and
-  // std::invalid_argument on a zero limit.
+  // std::invalid_argument when local_queue, max_topics_per_connection, max_subscription_ids or
+  // max_topic_bytes is 0 (max_bad_frames_in_a_row 0 closes at the first bad frame).
   RosbridgeBroker(std::string host, std::uint16_t port, LinkLimits limits = {},
                   BrokerLimits broker_limits = {});
   ~RosbridgeBroker();

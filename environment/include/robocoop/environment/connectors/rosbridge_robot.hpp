@@ -122,6 +122,8 @@ class RosbridgeRobot final : public RobotIO {
   bool stale() const { return stale_; }
   bool has_odometry() const { return has_odometry_; }
   double last_stamp() const { return last_stamp_; }  // s, -1 before the first odometry
+  // The pose of the latest odometry (the world frame, docs/connector.md), without reading.
+  const behaviours::Pose2& odometry_pose() const { return pose_; }
   bool connected() const;
   std::vector<ConnectorEvent> take_events();
   RosbridgeRobotStats stats() const;
@@ -167,8 +169,8 @@ class RosbridgeRobot final : public RobotIO {
   std::vector<SwarmMessage> inbox_;
 
   // Watchdog.
-  bool link_up_ = false;    // as the drained opened/closed events tell
-  bool stale_ = true;       // true until the first odometry
+  bool link_up_ = false;  // as the drained opened/closed events tell
+  bool stale_ = true;     // true until the first odometry
   double last_odom_wall_ = 0.0;
   double stale_since_ = 0.0;  // wall clock
   std::vector<ConnectorEvent> events_;

@@ -1,0 +1,208 @@
+// `robocoop serve-sim`: the scenario's world and robot bodies, simulated in real time (or
+// --speed times faster), exposed as a rosbridge v2 server (docs/connector.md). Each robot's body
+// publishes what its sensors measure (odometry, scan, compass, bearings) at their rates and
+// obeys the velocity commands it receives; its blocks run elsewhere, in an `agent` process or
+// any rosbridge client. A body whose commands stop arriving stays still.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <thread>
+
+#include "../fleet.hpp"
+#include "commands.hpp"
+#include "robocoop/environment/connectors/rosbridge_broker.hpp"
+#include "robocoop/experiments/scenario.hpp"
+
+namespace robocoop::experiments::cli {
+
+namespace cn = environment::connectors;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kLinger = 1.0;  // simulated s after the stop condition first holds
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// One robot's topics and the last command its body received.
+struct Exposed {
+  cn::ConnectorConfig config;
+  std::string odom, scan, compass, cmd_vel;
+  std::vector<std::string> bearings;  // per landmark, in world order
+  behaviours::Twist command;
+  double command_at = -std::numeric_limits<double>::infinity();  // wall s, since the start
+  std::uint64_t bad_commands = 0;
+};
+
+std::optional<behaviours::Twist> decode_command(const Exposed& e, const nlohmann::json& msg) {
+  if (e.config.twist_stamped) {
+    const auto d = cn::decode_twist_stamped(msg);
+    if (const auto* m = std::get_if<cn::TwistStampedMessage>(&d)) return m->twist;
+    return std::nullopt;
+  }
+  const auto d = cn::decode_twist(msg);
+  if (const auto* t = std::get_if<behaviours::Twist>(&d)) return *t;
+  return std::nullopt;
+}
+
+}  // namespace
+
+int serve_sim_command(const ServeSimArgs& args) {
+  Scenario sc;
+  std::string host;
+  std::uint16_t port = 0;
+  try {
+    sc = load_command_scenario(args.scenario, args.sets, args.seed);
+    const auto colon = args.listen.rfind(':');
+    const std::string port_text = colon == std::string::npos ? "" : args.listen.substr(colon + 1);
+    char* end = nullptr;
+    const long p = port_text.empty() ? -1 : std::strtol(port_text.c_str(), &end, 10);
+    if (colon == std::string::npos || colon == 0 || !end || *end != '\0' || p < 0 || p > 65535)
+      throw InputError(
+          {"--listen", 1, 1},
+          "'" + args.listen + "' is not HOST:PORT (e.g. 127.0.0.1:9090; port 0: any free one)");
+    host = args.listen.substr(0, colon);
+    port = static_cast<std::uint16_t>(p);
+  } catch (const InputError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+
+  environment::Simulator sim(sc.world, bodies_of(sc), sc.radio, sc.seed, sc.timing.physics_dt);
+  cn::LinkLimits limits;
+  limits.max_frame_bytes = sc.families.front().connector.max_frame_bytes;
+  limits.max_queue = sc.families.front().connector.max_queue;
+  std::unique_ptr<cn::RosbridgeBroker> broker;
+  try {
+    broker = std::make_unique<cn::RosbridgeBroker>(host, port, limits);
+  } catch (const std::exception& e) {
+    std::cerr << "--listen:1:1: error: " << e.what() << "\n";
+    return 2;
+  }
+
+  std::vector<Exposed> exposed(sc.agents.size());
+  for (std::size_t i = 0; i < sc.agents.size(); ++i) {
+    Exposed& e = exposed[i];
+    e.config = connector_of(sc, i);
+    const auto topic = [&](const std::string& name) {
+      return cn::resolve_topic(e.config.ns, name);
+    };
+    e.odom = topic(e.config.odom);
+    e.scan = topic(e.config.scan);
+    e.compass = topic(e.config.compass);
+    e.cmd_vel = topic(e.config.cmd_vel);
+    broker->advertise(e.odom, cn::ros_type(cn::kOdometryType, e.config.ros));
+    broker->advertise(e.scan, cn::ros_type(cn::kLaserScanType, e.config.ros));
+    broker->advertise(e.compass, cn::ros_type(cn::kFloat64Type, e.config.ros));
+    for (const environment::Landmark& l : sc.world.landmarks) {
+      e.bearings.push_back(topic(e.config.bearing + "/" + l.id));
+      broker->advertise(e.bearings.back(), cn::ros_type(cn::kFloat64Type, e.config.ros));
+    }
+    broker->listen(e.cmd_vel,
+                   cn::ros_type(e.config.twist_stamped ? cn::kTwistStampedType : cn::kTwistType,
+                                e.config.ros));
+  }
+  std::cout << "serve-sim: " << sc.name << ", " << sc.agents.size() << " robots, listening on ws://"
+            << host << ":" << broker->port() << std::endl;
+
+  const double speed = args.speed;
+  const double dt = sc.timing.physics_dt;
+  const std::uint64_t last_step = static_cast<std::uint64_t>(std::llround(sc.duration / dt));
+  std::vector<bool> reached(sc.agents.size(), false);
+  std::size_t with_goal = 0, reached_count = 0, collisions = 0;
+  for (const AgentSpec& a : sc.agents) with_goal += a.goal ? 1 : 0;
+  double min_separation = std::numeric_limits<double>::infinity();
+  const Clock::time_point t0 = Clock::now();
+  bool stop_condition = false;
+  double stopped_at = sc.duration;
+  for (;;) {
+    const std::uint64_t k = sim.step_count();
+    const double t = sim.time();
+    // Paced: simulated time t is due at wall time t / speed; meanwhile the broker is served.
+    for (;;) {
+      broker->poll();
+      const double ahead = t / speed - seconds_since(t0);
+      if (ahead <= 0.0) break;
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::min(ahead, 0.001)));
+    }
+    const double wall = seconds_since(t0);
+    if (k % sc.timing.control_steps == 0) {
+      for (std::size_t i = 0; i < sc.agents.size(); ++i) {
+        Exposed& e = exposed[i];
+        const FamilySpec& f = sc.families[sc.agents[i].family];
+        sim.sense(i, k % f.scan_steps == 0);
+        const environment::Measurements& m = sim.io(i).read();
+        cn::OdometryMessage odom;
+        odom.stamp = t;
+        odom.pose = sim.pose(i);  // the body's odometry frame is the world's (docs/connector.md)
+        odom.twist = {m.odometry.u, m.odometry.w};
+        broker->publish(e.odom, cn::encode_odometry(odom, e.config.ros));
+        if (m.compass) broker->publish(e.compass, cn::encode_float64(*m.compass));
+        for (const environment::BearingReading& b : m.bearings)
+          if (b.landmark < e.bearings.size())
+            broker->publish(e.bearings[b.landmark], cn::encode_float64(b.alpha));
+        if (m.scan_is_new && broker->subscribers(e.scan) > 0)
+          broker->publish(e.scan,
+                          cn::encode_laser_scan(m.scan, e.config.ros, e.config.ns + "/base_scan"));
+        for (const nlohmann::json& msg : broker->take(e.cmd_vel)) {
+          const auto command = decode_command(e, msg);
+          if (!command || !std::isfinite(command->v) || !std::isfinite(command->w)) {
+            ++e.bad_commands;
+            continue;
+          }
+          e.command = *command;
+          e.command_at = wall;
+        }
+        // A silent agent's body stays still: its last command holds only for the watchdog's
+        // period (wall clock), as a real robot's base controller would time it out.
+        const bool fresh = wall - e.command_at <= e.config.timeout;
+        sim.io(i).write(fresh ? e.command : behaviours::Twist{});
+      }
+    }
+    for (std::size_t i = 0; i < sc.agents.size(); ++i) {
+      const AgentSpec& a = sc.agents[i];
+      if (!a.goal || reached[i]) continue;
+      const behaviours::Pose2& p = sim.pose(i);
+      if (std::hypot(p.x - a.goal->x(), p.y - a.goal->y()) <=
+          sc.families[a.family].robot.goal_tolerance) {
+        reached[i] = true;
+        ++reached_count;
+        std::cout << "serve-sim: t=" << t << " s: " << a.id << " reached its goal" << std::endl;
+      }
+    }
+    // Once the stop condition holds the world goes on a little (the robots hold at their
+    // goals), so that every agent sees its arrival in its odometry before the link goes.
+    if (!stop_condition && sc.stop_when == StopWhen::all_goals_reached && with_goal > 0 &&
+        reached_count == with_goal) {
+      stop_condition = true;
+      stopped_at = t;
+    }
+    if ((stop_condition && t >= stopped_at + kLinger) || k >= last_step) break;
+    sim.step();
+    for (const environment::Collision& c : sim.collisions()) {
+      ++collisions;
+      std::cout << "serve-sim: t=" << sim.time() << " s: collision of " << sim.id(c.robot)
+                << std::endl;
+    }
+    if (sc.agents.size() > 1) min_separation = std::min(min_separation, sim.near_min_separation());
+  }
+  // What is queued still goes out.
+  const Clock::time_point flush = Clock::now();
+  while (seconds_since(flush) < 0.1) {
+    broker->poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  std::cout << "serve-sim: stopped at t=" << (stop_condition ? stopped_at : sim.time()) << " s ("
+            << (stop_condition ? "all goals reached" : "duration") << "): goals " << reached_count
+            << "/" << with_goal << ", collisions " << collisions;
+  if (std::isfinite(min_separation)) std::cout << ", min separation " << min_separation << " m";
+  std::cout << std::endl;
+  return stop_condition || sc.stop_when == StopWhen::duration ? 0 : 1;
+}
+
+}  // namespace robocoop::experiments::cli

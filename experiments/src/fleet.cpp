@@ -1,0 +1,60 @@
+#include "fleet.hpp"
+
+#include "robocoop/environment/random.hpp"
+#include "robocoop/interactions/ioda_strategy.hpp"
+
+namespace robocoop::experiments {
+
+std::vector<environment::BodySpec> bodies_of(const Scenario& sc) {
+  std::vector<environment::BodySpec> bodies;
+  bodies.reserve(sc.agents.size());
+  for (const AgentSpec& a : sc.agents) {
+    const FamilySpec& f = sc.families[a.family];
+    environment::BodySpec& b = bodies.emplace_back();
+    b.id = a.id;
+    b.radius = f.robot.radius;
+    b.sensors = f.sensors;
+    b.start = a.pose;
+    // A car steers (within its steering limit) instead of driving two wheels apart.
+    if (f.robot.car_like) {
+      b.car_like = f.robot.car_like;
+    } else {
+      b.wheels = environment::WheelDrive{f.robot.wheels, f.robot.wheel_loop};
+    }
+  }
+  for (const DisturbanceSpec& d : sc.disturbances)
+    bodies[d.agent].disturbances.push_back(d.disturbance);
+  return bodies;
+}
+
+std::shared_ptr<const std::vector<std::uint32_t>> families_of(const Scenario& sc) {
+  auto family_of = std::make_shared<std::vector<std::uint32_t>>();
+  for (const AgentSpec& a : sc.agents) family_of->push_back(static_cast<std::uint32_t>(a.family));
+  return family_of;
+}
+
+agents::Robot make_robot(const Scenario& sc, std::size_t i, const agents::RobotTiming& timing,
+                         const std::shared_ptr<const std::vector<std::uint32_t>>& family_of) {
+  const AgentSpec& a = sc.agents[i];
+  const FamilySpec& f = sc.families[a.family];
+  agents::RobotTask task;
+  // The baselines that start from the true start are given it; no other method is.
+  if (f.robot.localisation == agents::LocalisationMethod::odometry ||
+      f.robot.localisation == agents::LocalisationMethod::ekf_bearing)
+    task.start = a.pose;
+  task.goal = a.goal;
+  task.goal_heading = a.goal_heading;
+  if (a.leader) task.leader = static_cast<std::uint32_t>(*a.leader);
+  task.follow_nearest = a.follow_nearest;
+  task.offset = a.offset;
+  std::unique_ptr<agents::StrategyBlock> strategy;
+  if (sc.strategy) {
+    auto rng = std::make_shared<environment::Rng>(
+        environment::Rng::stream(sc.seed, i, environment::Purpose::strategy));
+    strategy = std::make_unique<interactions::IodaStrategy>(sc.strategy, family_of, f.strategy,
+                                                            [rng] { return rng->next(); });
+  }
+  return agents::Robot(static_cast<std::uint32_t>(i), f.robot, task, timing, std::move(strategy));
+}
+
+}  // namespace robocoop::experiments

@@ -1,0 +1,233 @@
+// End to end through the connector (docs/connector.md): `robocoop serve-sim` simulates the
+// bodies behind a rosbridge v2 server on loopback, one `robocoop agent` process per robot runs
+// its blocks; the robots arrive without collision; a killed agent's robot stops within the
+// watchdog's period and, its agent restarted, arrives.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "robocoop/environment/connectors/rosbridge_protocol.hpp"
+#include "robocoop/environment/connectors/websocket_client.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace cn = robocoop::environment::connectors;
+using namespace std::chrono_literals;
+
+const std::string kScenario =
+    std::string(ROBOCOOP_SOURCE_DIR) + "/experiments/scenarios/connector-swap.yaml";
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("robocoop_connector_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A child process running the robocoop binary, its output to a file.
+class Process {
+ public:
+  Process(const std::vector<std::string>& args, fs::path log) : log_(std::move(log)) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      std::FILE* out = std::fopen(log_.c_str(), "w");
+      if (out) {
+        ::dup2(::fileno(out), 1);
+        ::dup2(::fileno(out), 2);
+      }
+      std::vector<char*> argv;
+      std::string binary = ROBOCOOP_BINARY;
+      argv.push_back(binary.data());
+      std::vector<std::string> copy = args;
+      for (std::string& a : copy) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(binary.c_str(), argv.data());
+      ::_exit(127);
+    }
+  }
+  ~Process() {
+    if (pid_ > 0 && !status_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  // The exit status, waiting at most `limit`; nullopt if it is still running.
+  std::optional<int> wait(std::chrono::duration<double> limit) {
+    const auto until = std::chrono::steady_clock::now() + limit;
+    while (!status_) {
+      int raw = 0;
+      if (::waitpid(pid_, &raw, WNOHANG) == pid_) {
+        status_ = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+        break;
+      }
+      if (std::chrono::steady_clock::now() > until) break;
+      std::this_thread::sleep_for(10ms);
+    }
+    return status_;
+  }
+  void kill_hard() {
+    ::kill(pid_, SIGKILL);
+    wait(5s);
+  }
+  std::string output() const { return read_file(log_); }
+
+ private:
+  fs::path log_;
+  pid_t pid_ = -1;
+  std::optional<int> status_;
+};
+
+// serve-sim on a free port: the port it printed.
+std::uint16_t wait_for_port(const Process& p) {
+  const std::regex listening("listening on ws://127\\.0\\.0\\.1:([0-9]+)");
+  for (int k = 0; k < 500; ++k) {
+    std::smatch m;
+    const std::string out = p.output();
+    if (std::regex_search(out, m, listening)) return static_cast<std::uint16_t>(std::stoi(m[1]));
+    std::this_thread::sleep_for(10ms);
+  }
+  return 0;
+}
+
+std::vector<std::string> agent_args(const std::string& id, std::uint16_t port) {
+  return {"agent", kScenario, "--id", id, "--connect", "ws://127.0.0.1:" + std::to_string(port)};
+}
+
+TEST(Connector, AgentsDriveServeSimRobotsToTheirGoals) {
+  Process sim({"serve-sim", kScenario, "--listen", "127.0.0.1:0", "--speed", "3"},
+              scratch("sim.log"));
+  const std::uint16_t port = wait_for_port(sim);
+  ASSERT_NE(port, 0) << sim.output();
+  std::vector<std::unique_ptr<Process>> agents;
+  for (const char* id : {"G1", "G2", "G3", "G4"})
+    agents.push_back(
+        std::make_unique<Process>(agent_args(id, port), scratch(std::string(id) + ".log")));
+  for (auto& a : agents) {
+    const auto status = a->wait(60s);
+    ASSERT_TRUE(status.has_value()) << a->output();
+    EXPECT_EQ(*status, 0) << a->output();
+    EXPECT_NE(a->output().find("goal reached"), std::string::npos) << a->output();
+  }
+  const auto status = sim.wait(30s);
+  ASSERT_TRUE(status.has_value()) << sim.output();
+  EXPECT_EQ(*status, 0) << sim.output();
+  const std::string out = sim.output();
+  EXPECT_NE(out.find("goals 4/4, collisions 0"), std::string::npos) << out;
+}
+
+std::string subscribe(const std::string& topic) {
+  cn::Subscribe s;
+  s.topic = topic;
+  s.type = cn::ros_type(cn::kOdometryType, cn::RosVersion::ros2);
+  return cn::encode(s);
+}
+
+// The speed serve-sim reports for robot `id` on its odometry, from a client of our own.
+class OdometryWatch {
+ public:
+  OdometryWatch(std::uint16_t port, const std::string& id)
+      : topic_("/" + id + "/odom"),
+        client_("ws://127.0.0.1:" + std::to_string(port), {}, {}, {subscribe(topic_)}) {}
+  // The latest odometry, waiting up to a second for one.
+  std::optional<cn::OdometryMessage> latest() {
+    std::optional<cn::OdometryMessage> last;
+    const auto until = std::chrono::steady_clock::now() + 1s;
+    while (std::chrono::steady_clock::now() < until) {
+      for (const cn::Incoming& in : client_.drain()) {
+        if (in.kind != cn::Incoming::Kind::message) continue;
+        const cn::Frame f = cn::decode_frame(in.text);
+        const auto* p = std::get_if<cn::Publish>(&f);
+        if (!p || p->topic != topic_) continue;
+        const auto o = cn::decode_odometry(p->msg);
+        if (const auto* m = std::get_if<cn::OdometryMessage>(&o)) last = *m;
+      }
+      if (last) return last;
+      std::this_thread::sleep_for(5ms);
+    }
+    return last;
+  }
+
+ private:
+  std::string topic_;
+  cn::WebSocketClient client_;
+};
+
+TEST(Connector, AKilledAgentsRobotStopsAndResumesWhenItsAgentIsBack) {
+  Process sim({"serve-sim", kScenario, "--listen", "127.0.0.1:0", "--speed", "1"},
+              scratch("sim2.log"));
+  const std::uint16_t port = wait_for_port(sim);
+  ASSERT_NE(port, 0) << sim.output();
+  std::vector<std::unique_ptr<Process>> agents;
+  for (const char* id : {"G1", "G2", "G3", "G4"})
+    agents.push_back(
+        std::make_unique<Process>(agent_args(id, port), scratch(std::string(id) + "-2.log")));
+  OdometryWatch watch(port, "G1");
+  // G1 under way...
+  double moving = 0.0;
+  for (int k = 0; k < 100 && moving < 0.2; ++k) {
+    const auto o = watch.latest();
+    if (o) moving = o->twist.v;
+  }
+  ASSERT_GE(moving, 0.2) << agents[0]->output();
+  // ... its agent killed: within the watchdog's 0.3 s (and the wheels' lag) it stands still.
+  agents[0]->kill_hard();
+  const auto killed = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(700ms);
+  const auto stopped = watch.latest();
+  ASSERT_TRUE(stopped.has_value());
+  EXPECT_LT(std::abs(stopped->twist.v), 0.02)
+      << "still moving "
+      << std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count()
+      << " s after the kill";
+  const auto held = watch.latest();
+  ASSERT_TRUE(held.has_value());
+  EXPECT_LT(std::hypot(held->pose.x - stopped->pose.x, held->pose.y - stopped->pose.y), 0.01);
+  // Restarted, it carries on to its goal.
+  Process again(agent_args("G1", port), scratch("G1-again.log"));
+  const auto status = again.wait(60s);
+  ASSERT_TRUE(status.has_value()) << again.output();
+  EXPECT_EQ(*status, 0) << again.output();
+  const auto sim_status = sim.wait(30s);
+  ASSERT_TRUE(sim_status.has_value()) << sim.output();
+  EXPECT_NE(sim.output().find("goals 4/4, collisions 0"), std::string::npos) << sim.output();
+}
+
+TEST(Connector, BadArgumentsAreRefusedWithStatusTwo) {
+  Process bad_id(agent_args("nobody", 9), scratch("bad-id.log"));
+  EXPECT_EQ(bad_id.wait(20s), 2);
+  EXPECT_NE(bad_id.output().find("error: no robot 'nobody'"), std::string::npos) << bad_id.output();
+  Process bad_url({"agent", kScenario, "--id", "G1", "--connect", "http://x"},
+                  scratch("bad-url.log"));
+  EXPECT_EQ(bad_url.wait(20s), 2);
+  EXPECT_NE(bad_url.output().find("--connect:1:1: error:"), std::string::npos) << bad_url.output();
+  Process bad_listen({"serve-sim", kScenario, "--listen", "nowhere"}, scratch("bad-listen.log"));
+  EXPECT_EQ(bad_listen.wait(20s), 2);
+  EXPECT_NE(bad_listen.output().find("--listen:1:1: error:"), std::string::npos)
+      << bad_listen.output();
+}
+
+}  // namespace
