@@ -1,5 +1,8 @@
 #include "fleet.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "robocoop/environment/random.hpp"
 #include "robocoop/interactions/ioda_strategy.hpp"
 
@@ -55,6 +58,27 @@ agents::Robot make_robot(const Scenario& sc, std::size_t i, const agents::RobotT
                                                             [rng] { return rng->next(); });
   }
   return agents::Robot(static_cast<std::uint32_t>(i), f.robot, task, timing, std::move(strategy));
+}
+
+PoseRow pose_row(double t, std::uint32_t agent, const behaviours::Pose2& p,
+                 const behaviours::Twist& u, const agents::RobotTelemetry& tm) {
+  PoseRow row{t, agent, p.x, p.y, p.theta, u.v, u.w, {}, {}, {}, {}, {}};
+  if (tm.has_estimate) {
+    row.x_est = tm.estimate.x;
+    row.y_est = tm.estimate.y;
+    row.theta_est = tm.estimate.theta;
+  }
+  if (tm.has_reference) {
+    row.x_ref = tm.reference.pose.x;
+    row.y_ref = tm.reference.pose.y;
+  }
+  return row;
+}
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const std::size_t rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
 }  // namespace robocoop::experiments

@@ -1,6 +1,7 @@
 #pragma once
-// A scenario's robots as the runner, serve-sim and the agent build them (private to
-// experiments/): their simulated bodies, and each robot's blocks with its task and strategy.
+// A scenario's robots as the runner, serve-sim and the agent build and record them (private to
+// experiments/): their simulated bodies, each robot's blocks with its task and strategy, and
+// its pose rows.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -8,6 +9,7 @@
 
 #include "robocoop/agents/robot.hpp"
 #include "robocoop/environment/simulator.hpp"
+#include "robocoop/experiments/records.hpp"
 #include "robocoop/experiments/scenario.hpp"
 
 namespace robocoop::experiments {
@@ -22,5 +24,13 @@ std::shared_ptr<const std::vector<std::uint32_t>> families_of(const Scenario& sc
 // IODA program on its own engine with its own random stream.
 agents::Robot make_robot(const Scenario& sc, std::size_t i, const agents::RobotTiming& timing,
                          const std::shared_ptr<const std::vector<std::uint32_t>>& family_of);
+
+// A robot's pose row: where it was (p, u: the truth in a simulation, its body's report through
+// a connector), with its estimate and reference where it has them.
+PoseRow pose_row(double t, std::uint32_t agent, const behaviours::Pose2& p,
+                 const behaviours::Twist& u, const agents::RobotTelemetry& tm);
+
+// The q-quantile of the values (nearest rank); `v` not empty.
+double percentile(std::vector<double> v, double q);
 
 }  // namespace robocoop::experiments

@@ -27,13 +27,6 @@ namespace {
 
 constexpr std::size_t kFlushRows = 1000;
 
-// The q-quantile of the values (nearest rank).
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
-}
-
 // Root-mean-square accumulator.
 struct Rms {
   double sum = 0.0;
@@ -221,18 +214,7 @@ class Simulation::Run {
     for (std::size_t i = 0; i < robots_.size(); ++i) {
       const behaviours::Pose2& p = sim_.pose(i);
       const behaviours::Twist& u = sim_.twist(i);
-      const agents::RobotTelemetry& tm = robots_[i].telemetry();
-      PoseRow row{t, static_cast<std::uint32_t>(i), p.x, p.y, p.theta, u.v, u.w, {}, {}, {}, {},
-                  {}};
-      if (tm.has_estimate) {
-        row.x_est = tm.estimate.x;
-        row.y_est = tm.estimate.y;
-        row.theta_est = tm.estimate.theta;
-      }
-      if (tm.has_reference) {
-        row.x_ref = tm.reference.pose.x;
-        row.y_ref = tm.reference.pose.y;
-      }
+      PoseRow row = pose_row(t, static_cast<std::uint32_t>(i), p, u, robots_[i].telemetry());
       if (options_.keep_poses) kept_poses_.push_back(row);
       if (options_.sink) poses_.push_back(std::move(row));
     }

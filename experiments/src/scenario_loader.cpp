@@ -391,7 +391,8 @@ environment::connectors::ConnectorConfig read_connector(MapReader r,
   const auto name = [&](MapReader& m, std::string_view key, const std::string& def,
                         std::string_view doc, bool absolute_ok) {
     std::string v = m.text_or(key, def, doc);
-    if (!v.empty() && !valid_ros_name(v, absolute_ok))
+    // Only what this mapping gives: a robot's section inherits its family's, checked there.
+    if (m.source(key) != SettingSource::default_value && !v.empty() && !valid_ros_name(v, absolute_ok))
       m.error(key, "'" + config::join_path(m.path(), key) + "': '" + v +
                        "' is not a ROS name (letters, digits, '_', '/' between parts)");
     return v;
@@ -416,8 +417,10 @@ environment::connectors::ConnectorConfig read_connector(MapReader r,
                      "(subscribed)",
                      true);
     c.swarm = name(m, "swarm", c.swarm, "std_msgs/String swarm messages, shared by the fleet", true);
-    for (const std::string* t : {&c.cmd_vel, &c.odom, &c.scan, &c.compass, &c.bearing, &c.swarm})
-      if (t->empty()) m.error_here("'" + m.path() + "': a topic name cannot be empty");
+    for (const std::string_view key : {"cmd_vel", "odom", "scan", "compass", "bearing", "swarm"})
+      if (m.source(key) != SettingSource::default_value && m.raw(key).present() &&
+          m.raw(key).yaml.IsScalar() && m.raw(key).yaml.Scalar().empty())
+        m.error(key, "'" + config::join_path(m.path(), key) + "': a topic name cannot be empty");
     m.finish();
   }
   c.timeout = r.number("timeout", c.timeout, config::Range{0.01, 60.0, false, false},
@@ -435,7 +438,9 @@ environment::connectors::ConnectorConfig read_connector(MapReader r,
                                  "first wait before reconnecting, s");
     c.backoff_max = m.number("max", c.backoff_max, config::Range{0.001, 600.0, false, false},
                              "longest wait between reconnection attempts, s (doubling up to it)");
-    if (c.backoff_max < c.backoff_initial)
+    const bool given = m.source("initial") != SettingSource::default_value ||
+                       m.source("max") != SettingSource::default_value;
+    if (given && c.backoff_max < c.backoff_initial)
       m.error("max", "'" + config::join_path(m.path(), "max") + "' is below 'initial'");
     m.finish();
   }

@@ -4,3 +4,6 @@ add_dependencies(test_cli robocoop)
 # End to end through the connector: serve-sim and one agent process per robot on loopback.
 robocoop_test(test_connector_cli SOURCES test_connector_cli.cpp LIBS robocoop_environment)
 add_dependencies(test_connector_cli robocoop)
+# Interop with the standard client: roslibjs (Node.js) drives a serve-sim robot over rosbridge.
+robocoop_test(test_roslibjs SOURCES test_roslibjs.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_roslibjs robocoop)

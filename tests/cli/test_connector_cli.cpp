@@ -123,9 +123,13 @@ TEST(Connector, AgentsDriveServeSimRobotsToTheirGoals) {
   const std::uint16_t port = wait_for_port(sim);
   ASSERT_NE(port, 0) << sim.output();
   std::vector<std::unique_ptr<Process>> agents;
-  for (const char* id : {"G1", "G2", "G3", "G4"})
-    agents.push_back(
-        std::make_unique<Process>(agent_args(id, port), scratch(std::string(id) + ".log")));
+  const fs::path db = scratch("agents.sqlite");
+  fs::remove(db);
+  for (const char* id : {"G1", "G2", "G3", "G4"}) {
+    std::vector<std::string> args = agent_args(id, port);
+    if (std::string(id) == "G2") args.insert(args.end(), {"--db", db.string()});
+    agents.push_back(std::make_unique<Process>(args, scratch(std::string(id) + ".log")));
+  }
   for (auto& a : agents) {
     const auto status = a->wait(60s);
     ASSERT_TRUE(status.has_value()) << a->output();
@@ -137,6 +141,28 @@ TEST(Connector, AgentsDriveServeSimRobotsToTheirGoals) {
   EXPECT_EQ(*status, 0) << sim.output();
   const std::string out = sim.output();
   EXPECT_NE(out.find("goals 4/4, collisions 0"), std::string::npos) << out;
+  // G2 recorded its own run: its poses as its body reported them, and its arrival.
+  const auto query = [&](const std::string& sql) {
+    const fs::path result = scratch("query.txt");
+    const std::string cmd = "sqlite3 " + db.string() + " \"" + sql + "\" > " + result.string();
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::string text = read_file(result);
+    while (!text.empty() && text.back() == '\n') text.pop_back();
+    return text;
+  };
+  EXPECT_EQ(query("SELECT status FROM runs"), "done");
+  EXPECT_EQ(query("SELECT agent FROM agents"), "G2");
+  EXPECT_EQ(query("SELECT value FROM metrics WHERE name = 'goals_reached'"), "1.0");
+  EXPECT_EQ(query("SELECT count(*) FROM events WHERE kind = 'goal_reached' AND agent = 'G2'"), "1");
+  EXPECT_GT(std::stoi(query("SELECT count(*) FROM poses WHERE agent = 'G2' AND x_ref IS NOT NULL")),
+            50);
+  // It ends at its goal (within the goal tolerance, 0.1 m): the antipode of its start.
+  const double sx = std::stod(query("SELECT x FROM poses ORDER BY t LIMIT 1"));
+  const double sy = std::stod(query("SELECT y FROM poses ORDER BY t LIMIT 1"));
+  const double ex = std::stod(query("SELECT x FROM poses ORDER BY t DESC LIMIT 1"));
+  const double ey = std::stod(query("SELECT y FROM poses ORDER BY t DESC LIMIT 1"));
+  EXPECT_NEAR(std::hypot(sx, sy), 3.0, 1e-6);
+  EXPECT_LE(std::hypot(ex + sx, ey + sy), 0.1 + 1e-3);
 }
 
 std::string subscribe(const std::string& topic) {

@@ -1436,3 +1436,29 @@ TEST(ScenarioErrors, MonoLandmarkWindowMustHoldTheWeights) {
 
 }  // namespace
 }  // namespace robocoop::experiments
+
+namespace robocoop::experiments {
+namespace {
+
+TEST(ScenarioErrors, ConnectorSectionIsChecked) {
+  const std::string yaml = R"(robocoop: 1
+name: t
+families:
+  Robot:
+    connector: { namespace: 9bad, ros: ros3, topics: { odom: "a//b" }, backoff: { initial: 1, max: 0.5 } }
+agents:
+  - { id: R1, family: Robot, pose: [0, 0], goal: [1, 0], connector: { timeout: -1, topics: { scan: "" } } }
+)";
+  const auto d = scenario_test::errors_of(yaml);
+  ASSERT_EQ(d.size(), 6u) << scenario_test::describe(d);
+  EXPECT_TRUE(scenario_test::first_is(d, "bad.yaml", 5, 29, "'9bad' is not a ROS name"));
+  const std::string all = scenario_test::describe(d);
+  EXPECT_NE(all.find("must be one of ros1|ros2"), std::string::npos) << all;
+  EXPECT_NE(all.find("'a//b' is not a ROS name"), std::string::npos) << all;
+  EXPECT_NE(all.find("connector.backoff.max' is below 'initial'"), std::string::npos) << all;
+  EXPECT_NE(all.find("'agents.R1.connector.timeout' must be in [0.01, 60]"), std::string::npos) << all;
+  EXPECT_NE(all.find("a topic name cannot be empty"), std::string::npos) << all;
+}
+
+}  // namespace
+}  // namespace robocoop::experiments

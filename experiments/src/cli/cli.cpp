@@ -86,6 +86,8 @@ int run_cli(int argc, char** argv) {
   agent_cmd->add_option("--id", agent.id, "the robot this process is")->required();
   agent_cmd->add_option("--connect", agent.connect, "the rosbridge server: ws://HOST:PORT")
       ->required();
+  agent_cmd->add_option("--db", agent.db,
+                        "SQLite results database for this robot's rows (created, or appended to)");
   agent_cmd->add_option("--seed", agent.seed, "replace the scenario's seed");
   agent_cmd->add_option("--set", agent.sets, "override a setting: path=value (repeatable)")
       ->type_size(1)

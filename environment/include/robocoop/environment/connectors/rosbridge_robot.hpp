@@ -124,6 +124,7 @@ class RosbridgeRobot final : public RobotIO {
   double last_stamp() const { return last_stamp_; }  // s, -1 before the first odometry
   // The pose of the latest odometry (the world frame, docs/connector.md), without reading.
   const behaviours::Pose2& odometry_pose() const { return pose_; }
+  const behaviours::Twist& odometry_twist() const { return odom_twist_; }
   bool connected() const;
   std::vector<ConnectorEvent> take_events();
   RosbridgeRobotStats stats() const;
