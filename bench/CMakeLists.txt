@@ -12,3 +12,8 @@ target_link_libraries(robocoop_bench_localisation PRIVATE robocoop_behaviours be
 add_executable(robocoop_bench_recording bench_recording.cpp)
 target_link_libraries(robocoop_bench_recording PRIVATE robocoop_experiments benchmark::benchmark robocoop_options)
 target_compile_definitions(robocoop_bench_recording PRIVATE ROBOCOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The connector, through a real serve-sim process on loopback.
+add_executable(robocoop_bench_connector bench_connector.cpp)
+target_link_libraries(robocoop_bench_connector PRIVATE robocoop_environment benchmark::benchmark robocoop_options)
+target_compile_definitions(robocoop_bench_connector PRIVATE ROBOCOOP_BINARY="$<TARGET_FILE:robocoop>")
+add_dependencies(robocoop_bench_connector robocoop)

@@ -960,6 +960,34 @@ void check_placement(const Scenario& sc, Diagnostics& diag) {
   }
 }
 
+// Each robot's own topics (docs/connector.md) are its own: two robots, or two readings of one,
+// on one topic would take each other's commands or measurements. The swarm topic is shared.
+void check_connector_topics(const Scenario& sc, Diagnostics& diag) {
+  namespace cn = environment::connectors;
+  std::map<std::string, std::size_t> owner;
+  for (std::size_t i = 0; i < sc.agents.size(); ++i) {
+    const cn::ConnectorConfig c = connector_of(sc, i);
+    std::vector<std::pair<std::string, std::string>> topics{
+        {"cmd_vel", c.cmd_vel}, {"odom", c.odom}, {"scan", c.scan}, {"compass", c.compass}};
+    for (const environment::Landmark& l : sc.world.landmarks)
+      topics.emplace_back("bearing", c.bearing + "/" + l.id);
+    std::set<std::string> mine;
+    for (const auto& [what, name] : topics) {
+      const std::string topic = cn::resolve_topic(c.ns, name);
+      if (topic == cn::resolve_topic(c.ns, c.swarm) || !mine.insert(topic).second) {
+        diag.error(sc.agents[i].where, "robot '" + sc.agents[i].id + "': its " + what + " topic " +
+                                           topic + " is also another of its own topics");
+        continue;
+      }
+      const auto [it, fresh] = owner.emplace(topic, i);
+      if (!fresh)
+        diag.error(sc.agents[i].where, "robot '" + sc.agents[i].id + "': its " + what + " topic " +
+                                           topic + " is also robot '" + sc.agents[it->second].id +
+                                           "''s: give each robot its own connector namespace");
+    }
+  }
+}
+
 void resolve_leaders(Scenario& sc, const std::vector<PendingLeader>& pending, Diagnostics& diag) {
   std::map<std::string, std::size_t> index;
   for (std::size_t i = 0; i < sc.agents.size(); ++i) index.emplace(sc.agents[i].id, i);
@@ -1268,6 +1296,7 @@ Scenario load_root(const std::string& file, const Node& root, config::Overrides&
 
   resolve_leaders(sc, leaders, diag);
   check_placement(sc, diag);
+  check_connector_topics(sc, diag);
   diag.throw_if_any();
 
   nlohmann::json params = nlohmann::json::object();

@@ -21,6 +21,7 @@
 
 #include "robocoop/environment/connectors/rosbridge_protocol.hpp"
 #include "robocoop/environment/connectors/websocket_client.hpp"
+#include "robocoop/environment/connectors/websocket_server.hpp"
 
 namespace {
 
@@ -242,6 +243,48 @@ TEST(Connector, AKilledAgentsRobotStopsAndResumesWhenItsAgentIsBack) {
   EXPECT_NE(sim.output().find("goals 4/4, collisions 0"), std::string::npos) << sim.output();
 }
 
+TEST(Connector, AnAgentOnARealRobotsClockControlsOncePerOdometry) {
+  // A stand-in for a real robot's rosbridge_server: odometry stamped in ROS time (seconds since
+  // the epoch), one message per control period. The agent must not take the epoch for the end
+  // of the scenario's duration, and must command once per odometry, never twice on one stamp.
+  cn::WebSocketServer robot("127.0.0.1", 0);
+  Process agent(agent_args("G1", robot.port()), scratch("epoch.log"));
+  bool subscribed = false;
+  int odometry = 0, commands = 0;
+  const auto until = std::chrono::steady_clock::now() + 6s;
+  double stamp = 1734350000.0;
+  auto next = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < until && odometry < 100) {
+    for (const cn::Incoming& in : robot.drain()) {
+      if (in.kind != cn::Incoming::Kind::message) continue;
+      const cn::Frame f = cn::decode_frame(in.text);
+      if (const auto* s = std::get_if<cn::Subscribe>(&f)) subscribed |= s->topic == "/G1/odom";
+      if (const auto* p = std::get_if<cn::Publish>(&f))
+        commands += p->topic == "/G1/cmd_vel" ? 1 : 0;
+    }
+    if (subscribed && std::chrono::steady_clock::now() >= next) {
+      cn::OdometryMessage o;
+      o.stamp = stamp;
+      o.pose = {3.0, 0.0, 3.14159};  // G1's start on the circle
+      cn::Publish p;
+      p.topic = "/G1/odom";
+      p.msg = cn::encode_odometry(o, cn::RosVersion::ros2);
+      for (const cn::ConnectionId c : robot.connections()) robot.send(c, cn::encode(p));
+      ++odometry;
+      stamp += 0.02;
+      next += 20ms;
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+  ASSERT_TRUE(subscribed) << agent.output();
+  ASSERT_EQ(odometry, 100) << agent.output();
+  EXPECT_FALSE(agent.wait(0s).has_value()) << "the agent stopped: " << agent.output();
+  EXPECT_EQ(agent.output().find("duration ran out"), std::string::npos) << agent.output();
+  // One command per odometry, and the stop on connecting.
+  EXPECT_GE(commands, 90) << agent.output();
+  EXPECT_LE(commands, odometry + 3) << agent.output();
+}
+
 TEST(Connector, BadArgumentsAreRefusedWithStatusTwo) {
   Process bad_id(agent_args("nobody", 9), scratch("bad-id.log"));
   EXPECT_EQ(bad_id.wait(20s), 2);
@@ -252,6 +295,11 @@ TEST(Connector, BadArgumentsAreRefusedWithStatusTwo) {
   EXPECT_NE(bad_url.output().find("--connect:1:1: error:"), std::string::npos) << bad_url.output();
   Process bad_listen({"serve-sim", kScenario, "--listen", "nowhere"}, scratch("bad-listen.log"));
   EXPECT_EQ(bad_listen.wait(20s), 2);
+  // Odometry every 2 s of wall clock: every agent's watchdog (0.3 s) would stop its robot.
+  Process too_slow({"serve-sim", kScenario, "--listen", "127.0.0.1:0", "--speed", "0.01"},
+                   scratch("too-slow.log"));
+  EXPECT_EQ(too_slow.wait(20s), 2);
+  EXPECT_NE(too_slow.output().find("--speed:1:1: error:"), std::string::npos) << too_slow.output();
   EXPECT_NE(bad_listen.output().find("--listen:1:1: error:"), std::string::npos)
       << bad_listen.output();
 }

@@ -1460,5 +1460,31 @@ agents:
   EXPECT_NE(all.find("a topic name cannot be empty"), std::string::npos) << all;
 }
 
+TEST(ScenarioErrors, EachRobotHasItsOwnConnectorTopics) {
+  // One namespace for the whole family: the robots would take each other's commands.
+  const auto shared = scenario_test::errors_of(R"(robocoop: 1
+name: t
+families:
+  Robot: { connector: { namespace: robot } }
+agents:
+  - { id: A, family: Robot, pose: [0, 0], goal: [1, 0] }
+  - { id: B, family: Robot, pose: [2, 0], goal: [3, 0] }
+)");
+  ASSERT_FALSE(shared.empty());
+  EXPECT_TRUE(scenario_test::first_is(shared, "bad.yaml", 7, 5,
+                                      "robot 'B': its cmd_vel topic /robot/cmd_vel is also robot 'A'"));
+  // Two readings of one robot on one topic.
+  const auto clash = scenario_test::errors_of(R"(robocoop: 1
+name: t
+families:
+  Robot: {}
+agents:
+  - { id: A, family: Robot, pose: [0, 0], goal: [1, 0], connector: { topics: { scan: odom } } }
+)");
+  ASSERT_EQ(clash.size(), 1u) << scenario_test::describe(clash);
+  EXPECT_TRUE(scenario_test::first_is(clash, "bad.yaml", 6, 5,
+                                      "robot 'A': its scan topic /A/odom is also another of its own topics"));
+}
+
 }  // namespace
 }  // namespace robocoop::experiments

@@ -600,11 +600,12 @@ TEST(ScenarioLoading, ConnectorSectionsPerFamilyAndPerRobot) {
 name: t
 families:
   Robot:
-    connector: { ros: ros1, twist_stamped: true, timeout: 0.5, topics: { odom: /fleet/odom } }
+    connector: { ros: ros1, twist_stamped: true, timeout: 0.5, topics: { odom: odometry/filtered } }
 agents:
   - { id: A, family: Robot, pose: [0, 0], goal: [3, 4] }
   - { id: B, family: Robot, pose: [1, 0], goal: [3, 5],
-      connector: { namespace: turtle2, topics: { cmd_vel: cmd_vel_safe }, backoff: { max: 5 } } }
+      connector: { namespace: turtle2, topics: { cmd_vel: cmd_vel_safe, scan: /turtle2_scan },
+                   backoff: { max: 5 } } }
 )");
   namespace cn = environment::connectors;
   const cn::ConnectorConfig a = connector_of(sc, 0), b = connector_of(sc, 1);
@@ -612,13 +613,14 @@ agents:
   EXPECT_EQ(a.ros, cn::RosVersion::ros1);
   EXPECT_TRUE(a.twist_stamped);
   EXPECT_EQ(a.timeout, 0.5);
-  EXPECT_EQ(cn::resolve_topic(a.ns, a.odom), "/fleet/odom");
+  EXPECT_EQ(cn::resolve_topic(a.ns, a.odom), "/A/odometry/filtered");
   EXPECT_EQ(cn::resolve_topic(a.ns, a.cmd_vel), "/A/cmd_vel");
   EXPECT_EQ(b.ns, "turtle2");
   EXPECT_EQ(b.ros, cn::RosVersion::ros1);  // inherited
   EXPECT_EQ(b.timeout, 0.5);
   EXPECT_EQ(cn::resolve_topic(b.ns, b.cmd_vel), "/turtle2/cmd_vel_safe");
-  EXPECT_EQ(cn::resolve_topic(b.ns, b.odom), "/fleet/odom");
+  EXPECT_EQ(cn::resolve_topic(b.ns, b.odom), "/turtle2/odometry/filtered");
+  EXPECT_EQ(cn::resolve_topic(b.ns, b.scan), "/turtle2_scan");
   EXPECT_EQ(b.backoff_max, 5.0);
   EXPECT_EQ(b.backoff_initial, 0.1);
   const Scenario plain = load_text(R"(robocoop: 1

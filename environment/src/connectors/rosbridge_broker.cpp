@@ -640,7 +640,9 @@ std::optional<nlohmann::json> RosbridgeBroker::take_latest(std::string_view topi
 }
 
 void RosbridgeBroker::poll() {
-  std::vector<Incoming> items = impl_->server.drain();
+  // A bounded share per call (the rest waits for the next), so that a flood cannot hold the
+  // simulation's loop.
+  std::vector<Incoming> items = impl_->server.drain(std::size_t{1} << 20);
   if (items.empty() && impl_->waiting.empty()) return;  // idle: no clock read, no work
   const Clock::time_point now = Clock::now();
   for (Incoming& item : items) {

@@ -12,6 +12,9 @@ namespace robocoop::environment::connectors {
 
 namespace {
 
+constexpr std::size_t kPollBytes = std::size_t{256} << 10;  // text handled per poll(), at most
+
+
 using behaviours::Twist;
 using behaviours::wrap_angle;
 
@@ -116,8 +119,12 @@ bool RosbridgeRobot::connected() const {
 }
 
 void RosbridgeRobot::poll() {
-  const double t = now();
-  for (Incoming& in : client_->drain()) {
+  // A bounded share of what is queued per call, so that a flood of frames cannot hold the
+  // control loop (the rest waits for the next call); the clock is read after decoding each
+  // frame, so that the watchdog sees time spent here.
+  double t = now();
+  for (Incoming& in : client_->drain(kPollBytes)) {
+    t = now();
     switch (in.kind) {
       case Incoming::Kind::opened:
         link_up_ = true;
@@ -133,7 +140,7 @@ void RosbridgeRobot::poll() {
         break;
     }
   }
-  watch(t);
+  watch(now());
 }
 
 void RosbridgeRobot::handle(const std::string& text, double t) {

@@ -434,8 +434,8 @@ bool WebSocketClient::send(std::string text) {
   return conn->enqueue(std::make_shared<const std::string>(std::move(text)));
 }
 
-std::vector<Incoming> WebSocketClient::drain() {
-  return impl_->inbox.drain();
+std::vector<Incoming> WebSocketClient::drain(std::size_t max_bytes) {
+  return impl_->inbox.drain(max_bytes);
 }
 
 LinkStats WebSocketClient::stats() const {

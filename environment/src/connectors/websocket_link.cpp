@@ -42,7 +42,10 @@ std::optional<WsUrl> parse_ws_url(std::string_view url) {
   WsUrl out;
   if (end_authority != std::string_view::npos) {
     const std::string_view tail = rest.substr(end_authority);
-    out.path = tail.front() == '?' ? "/" + std::string(tail) : std::string(tail);
+    // Appended rather than "/" + std::string(tail): GCC 12 warns wrongly on that (-Wrestrict,
+    // GCC bug 105329).
+    out.path = tail.front() == '?' ? std::string("/") : std::string();
+    out.path += tail;
   }
   if (authority.empty() || authority.find('@') != std::string_view::npos) return std::nullopt;
 
@@ -128,14 +131,17 @@ bool Inbox::push(Incoming item) {
   return dropped;
 }
 
-std::vector<Incoming> Inbox::drain() {
-  std::deque<Incoming> taken;
-  {
-    std::lock_guard lock(mutex_);
-    taken.swap(items_);
-    messages_ = 0;
+std::vector<Incoming> Inbox::drain(std::size_t max_bytes) {
+  std::vector<Incoming> taken;
+  std::lock_guard lock(mutex_);
+  std::size_t bytes = 0;
+  while (!items_.empty() && (taken.empty() || bytes + items_.front().text.size() <= max_bytes)) {
+    bytes += items_.front().text.size();
+    if (items_.front().kind == Incoming::Kind::message) --messages_;
+    taken.push_back(std::move(items_.front()));
+    items_.pop_front();
   }
-  return {std::make_move_iterator(taken.begin()), std::make_move_iterator(taken.end())};
+  return taken;
 }
 
 Outbox::Pushed Outbox::push(Frame frame) {

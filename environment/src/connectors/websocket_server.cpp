@@ -410,8 +410,8 @@ const LinkLimits& WebSocketServer::limits() const {
   return impl_->limits;
 }
 
-std::vector<Incoming> WebSocketServer::drain() {
-  return impl_->inbox.drain();
+std::vector<Incoming> WebSocketServer::drain(std::size_t max_bytes) {
+  return impl_->inbox.drain(max_bytes);
 }
 
 bool WebSocketServer::send(ConnectionId connection, std::string text) {

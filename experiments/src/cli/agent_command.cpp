@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <thread>
 
@@ -142,17 +143,20 @@ int agent_command(const AgentArgs& args) {
   double next_record = 0.0;
   std::cout << "agent " << me.id << ": connecting to " << args.connect << std::endl;
 
-  // The leader whose arrival ends a follower's run.
-  const std::optional<std::size_t> leader = me.leader;
   const auto arrived = [&](const behaviours::Pose2& p, const AgentSpec& a) {
     return a.goal && std::hypot(p.x - a.goal->x(), p.y - a.goal->y()) <=
                          sc.families[a.family].robot.goal_tolerance;
   };
-  // The robot's clock is its body's (odometry stamps); the blocks run once per control period
-  // of it. Without any measurement for the scenario's duration (wall clock), it gives up.
+  // The robot's clock is its body's (odometry stamps: simulated time, or ROS time since the
+  // epoch); the blocks run once per control period of it, never twice on one stamp, and the
+  // scenario's duration counts from the first stamp. Without any measurement for the duration
+  // (wall clock), it gives up.
   const Clock::time_point started = Clock::now();
   Clock::time_point last_seen = started;
-  double next_control = -1.0, last_stamp = -1.0;
+  const double dt = sc.timing.control_dt;
+  double next_control = -std::numeric_limits<double>::infinity(), last_stamp = -1.0;
+  double first_stamp = -1.0, controlled_at = -std::numeric_limits<double>::infinity();
+  bool warned_slow = false;
   int status = 1;
   for (;;) {
     body.poll();
@@ -162,12 +166,23 @@ int agent_command(const AgentArgs& args) {
       if (record) record->event(std::max(e.t, 0.0), e.kind, e.detail);
     }
     if (body.has_odometry() && body.last_stamp() != last_stamp) {
+      if (first_stamp < 0.0) first_stamp = body.last_stamp();
       last_stamp = body.last_stamp();
       last_seen = Clock::now();
     }
-    if (body.has_odometry() && !body.stale() && body.last_stamp() >= next_control) {
+    const double stamp = body.last_stamp();
+    if (body.has_odometry() && !body.stale() && stamp > controlled_at &&
+        stamp >= next_control - 1e-6 * dt) {
+      // The blocks integrate over control_dt: odometry slower than that slows them down.
+      if (!warned_slow && std::isfinite(controlled_at) && stamp - controlled_at > 1.5 * dt) {
+        std::cerr << "agent " << me.id << ": warning: odometry every " << stamp - controlled_at
+                  << " s, slower than control_dt " << dt
+                  << " s: the robot's blocks run at the odometry's rate (docs/connector.md)\n";
+        warned_slow = true;
+      }
       robot.control(body);
-      next_control = std::max(next_control + sc.timing.control_dt, body.last_stamp());
+      controlled_at = stamp;
+      next_control = std::max(next_control + dt, stamp + dt - 1e-6 * dt);
       const behaviours::Pose2& at = body.odometry_pose();
       const double now = body.last_stamp();
       for (agents::AgentEvent& e : robot.take_events()) {
@@ -197,9 +212,12 @@ int agent_command(const AgentArgs& args) {
         status = 0;
         break;
       }
+      // A follower's run ends with its leader's arrival: the robot it follows now (its
+      // configured one, or the one `leader: nearest` chose), as the leader last broadcast.
+      const std::optional<std::uint32_t> leader =
+          robot.task().follower() ? robot.strategy().leader : std::nullopt;
       if (leader) {
-        const behaviours::NeighbourState* l =
-            robot.neighbours().find(static_cast<std::uint32_t>(*leader));
+        const behaviours::NeighbourState* l = robot.neighbours().find(*leader);
         if (l && arrived(l->pose, sc.agents[*leader])) {
           std::cout << "agent " << me.id << ": t=" << body.last_stamp() << " s: leader "
                     << sc.agents[*leader].id << " reached its goal" << std::endl;
@@ -208,17 +226,20 @@ int agent_command(const AgentArgs& args) {
         }
       }
     }
-    if (last_stamp >= sc.duration ||
+    if ((first_stamp >= 0.0 && last_stamp - first_stamp >= sc.duration) ||
         std::chrono::duration<double>(Clock::now() - last_seen).count() > sc.duration) {
       std::cout << "agent " << me.id << ": the scenario's duration ran out" << std::endl;
       break;
     }
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
-  // Leave the body at rest.
+  // Leave the body at rest: the zero command written out before the link closes.
+  const std::uint64_t sent = body.stats().link.frames_out;
   body.write({});
-  body.poll();
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  for (int k = 0; k < 200 && body.connected() && body.stats().link.frames_out == sent; ++k) {
+    body.poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   if (record) {
     const double wall = std::chrono::duration<double>(Clock::now() - started).count();
     std::vector<MetricRow> metrics{

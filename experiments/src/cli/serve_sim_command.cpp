@@ -3,6 +3,7 @@
 // publishes what its sensors measure (odometry, scan, compass, bearings) at their rates and
 // obeys the velocity commands it receives; its blocks run elsewhere, in an `agent` process or
 // any rosbridge client. A body whose commands stop arriving stays still.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +25,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 constexpr double kLinger = 1.0;  // simulated s after the stop condition first holds
+// Wall s between two polls of the broker while waiting for the next step: what a client's
+// message may wait before it is routed (docs/PERFORMANCE.md, the connector's round trip).
+constexpr double kPollPeriod = 0.0002;
+constexpr double kMaxLag = 0.1;  // wall s behind the pace before serve-sim gives up catching up
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -68,6 +73,18 @@ int serve_sim_command(const ServeSimArgs& args) {
           "'" + args.listen + "' is not HOST:PORT (e.g. 127.0.0.1:9090; port 0: any free one)");
     host = args.listen.substr(0, colon);
     port = static_cast<std::uint16_t>(p);
+    // An agent's watchdog counts wall-clock time between odometry messages: they must come
+    // well within its timeout, or every robot would stop at every step.
+    for (std::size_t i = 0; i < sc.agents.size(); ++i) {
+      const double timeout = connector_of(sc, i).timeout;
+      if (sc.timing.control_dt / args.speed > 0.5 * timeout)
+        throw InputError({"--speed", 1, 1},
+                         "at --speed " + std::to_string(args.speed) + " odometry comes every " +
+                             std::to_string(sc.timing.control_dt / args.speed) +
+                             " s of wall clock, too slow for robot " + sc.agents[i].id +
+                             "'s watchdog (connector.timeout " + std::to_string(timeout) +
+                             " s): raise --speed or the timeout");
+    }
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
     return 2;
@@ -77,6 +94,8 @@ int serve_sim_command(const ServeSimArgs& args) {
   cn::LinkLimits limits;
   limits.max_frame_bytes = sc.families.front().connector.max_frame_bytes;
   limits.max_queue = sc.families.front().connector.max_queue;
+  // Every robot's agent, and as many observers again (roslibjs clients, recorders).
+  limits.max_connections = std::max<std::size_t>(limits.max_connections, 2 * sc.agents.size() + 16);
   std::unique_ptr<cn::RosbridgeBroker> broker;
   try {
     broker = std::make_unique<cn::RosbridgeBroker>(host, port, limits);
@@ -117,7 +136,7 @@ int serve_sim_command(const ServeSimArgs& args) {
   std::size_t with_goal = 0, reached_count = 0, collisions = 0;
   for (const AgentSpec& a : sc.agents) with_goal += a.goal ? 1 : 0;
   double min_separation = std::numeric_limits<double>::infinity();
-  const Clock::time_point t0 = Clock::now();
+  Clock::time_point t0 = Clock::now();
   bool stop_condition = false;
   double stopped_at = sc.duration;
   for (;;) {
@@ -127,8 +146,12 @@ int serve_sim_command(const ServeSimArgs& args) {
     for (;;) {
       broker->poll();
       const double ahead = t / speed - seconds_since(t0);
+      // Far behind (a stalled machine): carry on from now rather than race through the backlog
+      // with commands the agents gave for another time.
+      if (ahead < -kMaxLag)
+        t0 += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(-ahead));
       if (ahead <= 0.0) break;
-      std::this_thread::sleep_for(std::chrono::duration<double>(std::min(ahead, 0.001)));
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::min(ahead, kPollPeriod)));
     }
     const double wall = seconds_since(t0);
     if (k % sc.timing.control_steps == 0) {

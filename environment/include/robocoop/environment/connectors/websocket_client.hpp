@@ -4,6 +4,7 @@
 // thread that connects, and reconnects with exponential back-off whenever the connection fails
 // or drops; the owner never blocks on the network. All public members are thread-safe.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,7 +51,9 @@ class WebSocketClient {
   // Frames received and connection events since the previous call, in arrival order; each
   // connection is an opened event (text = the URL), its frames, then a closed event (text =
   // why). Connection id is 0.
-  std::vector<Incoming> drain();
+  // `max_bytes`: at most this much text (at least one item), the rest left for the next call,
+  // so that a flood cannot hold the owner's loop for long.
+  std::vector<Incoming> drain(std::size_t max_bytes = std::numeric_limits<std::size_t>::max());
 
   LinkStats stats() const;
 

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -104,7 +105,8 @@ class Inbox {
   explicit Inbox(std::size_t max_messages) : max_messages_(max_messages) {}
   // Returns true when an older message had to be dropped to make room.
   bool push(Incoming item);
-  std::vector<Incoming> drain();
+  // Items in arrival order, as many as fit in `max_bytes` of text (at least one).
+  std::vector<Incoming> drain(std::size_t max_bytes = std::numeric_limits<std::size_t>::max());
 
  private:
   std::mutex mutex_;

@@ -5,6 +5,7 @@
 // thread-safe.
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,7 +30,9 @@ class WebSocketServer {
   // Frames received and connection events (opened, closed) since the previous call, in arrival
   // order. Frames of one connection come in the order its peer sent them, between its opened
   // and its closed event.
-  std::vector<Incoming> drain();
+  // `max_bytes`: at most this much text (at least one item), the rest left for the next call,
+  // so that a flood cannot hold the owner's loop for long.
+  std::vector<Incoming> drain(std::size_t max_bytes = std::numeric_limits<std::size_t>::max());
 
   // Queues a text frame for one connection; never blocks. False when the connection is not open
   // (unknown, closed, or closing), counted in dropped_offline. A full queue drops its oldest
