@@ -75,6 +75,12 @@ PoseRow pose_row(double t, std::uint32_t agent, const behaviours::Pose2& p,
   return row;
 }
 
+bool at_goal(const Scenario& sc, std::size_t agent, const behaviours::Pose2& p) {
+  const AgentSpec& a = sc.agents[agent];
+  return a.goal && std::hypot(p.x - a.goal->x(), p.y - a.goal->y()) <=
+                       sc.families[a.family].robot.goal_tolerance;
+}
+
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const std::size_t rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));

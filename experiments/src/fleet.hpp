@@ -30,6 +30,10 @@ agents::Robot make_robot(const Scenario& sc, std::size_t i, const agents::RobotT
 PoseRow pose_row(double t, std::uint32_t agent, const behaviours::Pose2& p,
                  const behaviours::Twist& u, const agents::RobotTelemetry& tm);
 
+// Whether robot `agent`, at p, is at its goal (within its family's goal_tolerance); false for
+// a robot with no goal.
+bool at_goal(const Scenario& sc, std::size_t agent, const behaviours::Pose2& p);
+
 // The q-quantile of the values (nearest rank); `v` not empty.
 double percentile(std::vector<double> v, double q);
 

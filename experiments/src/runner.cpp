@@ -169,11 +169,8 @@ class Simulation::Run {
     note_collisions();
     const double t = sim_.time();
     for (std::size_t i = 0; i < sc_.agents.size(); ++i) {
-      const AgentSpec& a = sc_.agents[i];
-      if (!a.goal || reached_at_[i] >= 0.0) continue;
-      const behaviours::Pose2& p = sim_.pose(i);
-      if (std::hypot(p.x - a.goal->x(), p.y - a.goal->y()) <=
-          sc_.families[a.family].robot.goal_tolerance) {
+      if (reached_at_[i] >= 0.0) continue;
+      if (at_goal(sc_, i, sim_.pose(i))) {
         reached_at_[i] = t;
         ++reached_;
         event(static_cast<std::uint32_t>(i), "goal_reached", "");

@@ -966,15 +966,13 @@ void check_connector_topics(const Scenario& sc, Diagnostics& diag) {
   namespace cn = environment::connectors;
   std::map<std::string, std::size_t> owner;
   for (std::size_t i = 0; i < sc.agents.size(); ++i) {
-    const cn::ConnectorConfig c = connector_of(sc, i);
+    const cn::RobotTopics t = connector_topics(sc, i);
     std::vector<std::pair<std::string, std::string>> topics{
-        {"cmd_vel", c.cmd_vel}, {"odom", c.odom}, {"scan", c.scan}, {"compass", c.compass}};
-    for (const environment::Landmark& l : sc.world.landmarks)
-      topics.emplace_back("bearing", c.bearing + "/" + l.id);
+        {"cmd_vel", t.cmd_vel}, {"odom", t.odom}, {"scan", t.scan}, {"compass", t.compass}};
+    for (const std::string& b : t.bearings) topics.emplace_back("bearing", b);
     std::set<std::string> mine;
-    for (const auto& [what, name] : topics) {
-      const std::string topic = cn::resolve_topic(c.ns, name);
-      if (topic == cn::resolve_topic(c.ns, c.swarm) || !mine.insert(topic).second) {
+    for (const auto& [what, topic] : topics) {
+      if (topic == t.swarm || !mine.insert(topic).second) {
         diag.error(sc.agents[i].where, "robot '" + sc.agents[i].id + "': its " + what + " topic " +
                                            topic + " is also another of its own topics");
         continue;

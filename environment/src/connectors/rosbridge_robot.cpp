@@ -14,7 +14,6 @@ namespace {
 
 constexpr std::size_t kPollBytes = std::size_t{256} << 10;  // text handled per poll(), at most
 
-
 using behaviours::Twist;
 using behaviours::wrap_angle;
 
@@ -53,13 +52,7 @@ RosbridgeRobot::RosbridgeRobot(std::string url, ConnectorConfig config, Rosbridg
       loss_rng_(Rng::stream(spec_.radio.seed, spec_.index, Purpose::radio)) {
   check(config_, spec_);
   const std::string& ns = config_.ns.empty() ? spec_.id : config_.ns;
-  cmd_vel_topic_ = resolve_topic(ns, config_.cmd_vel);
-  odom_topic_ = resolve_topic(ns, config_.odom);
-  scan_topic_ = resolve_topic(ns, config_.scan);
-  compass_topic_ = resolve_topic(ns, config_.compass);
-  swarm_topic_ = resolve_topic(ns, config_.swarm);
-  for (const std::string& landmark : spec_.landmarks)
-    bearing_topics_.push_back(resolve_topic(ns, config_.bearing + "/" + landmark));
+  topics_ = robot_topics(config_, ns, spec_.landmarks);
 
   // Two readings on one topic could not be told apart: a configuration error, said at once.
   const auto route = [this](const std::string& topic, Route r) {
@@ -67,13 +60,13 @@ RosbridgeRobot::RosbridgeRobot(std::string url, ConnectorConfig config, Rosbridg
       throw std::invalid_argument("RosbridgeRobot: topic '" + topic +
                                   "' is subscribed for two readings");
   };
-  route(odom_topic_, {TopicKind::odometry});
-  route(scan_topic_, {TopicKind::scan});
-  route(compass_topic_, {TopicKind::compass});
-  for (std::size_t k = 0; k < bearing_topics_.size(); ++k)
-    route(bearing_topics_[k], {TopicKind::bearing, static_cast<std::uint32_t>(k)});
-  route(swarm_topic_, {TopicKind::swarm});
-  bearings_.resize(bearing_topics_.size());
+  route(topics_.odom, {TopicKind::odometry});
+  route(topics_.scan, {TopicKind::scan});
+  route(topics_.compass, {TopicKind::compass});
+  for (std::size_t k = 0; k < topics_.bearings.size(); ++k)
+    route(topics_.bearings[k], {TopicKind::bearing, static_cast<std::uint32_t>(k)});
+  route(topics_.swarm, {TopicKind::swarm});
+  bearings_.resize(topics_.bearings.size());
 
   if (spec_.world) map_.emplace(spec_.world->bounds, spec_.world->obstacles);
 
@@ -92,9 +85,8 @@ std::vector<std::string> RosbridgeRobot::greeting() const {
   const RosVersion ros = config_.ros;
   const std::string float64 = ros_type(kFloat64Type, ros);
   std::vector<std::string> frames;
-  frames.push_back(encode(Advertise{
-      cmd_vel_topic_, ros_type(config_.twist_stamped ? kTwistStampedType : kTwistType, ros), {}}));
-  frames.push_back(encode(Advertise{swarm_topic_, ros_type(kStringType, ros), {}}));
+  frames.push_back(encode(Advertise{topics_.cmd_vel, command_type(config_), {}}));
+  frames.push_back(encode(Advertise{topics_.swarm, ros_type(kStringType, ros), {}}));
   const auto subscribe = [&](const std::string& topic, std::string type, std::int64_t queue) {
     Subscribe s;
     s.topic = topic;
@@ -102,11 +94,11 @@ std::vector<std::string> RosbridgeRobot::greeting() const {
     s.queue_length = queue;
     frames.push_back(encode(s));
   };
-  subscribe(odom_topic_, ros_type(kOdometryType, ros), kSensorQueue);
-  subscribe(scan_topic_, ros_type(kLaserScanType, ros), kSensorQueue);
-  subscribe(compass_topic_, float64, kSensorQueue);
-  for (const std::string& topic : bearing_topics_) subscribe(topic, float64, kSensorQueue);
-  subscribe(swarm_topic_, ros_type(kStringType, ros), kSwarmQueue);
+  subscribe(topics_.odom, ros_type(kOdometryType, ros), kSensorQueue);
+  subscribe(topics_.scan, ros_type(kLaserScanType, ros), kSensorQueue);
+  subscribe(topics_.compass, float64, kSensorQueue);
+  for (const std::string& topic : topics_.bearings) subscribe(topic, float64, kSensorQueue);
+  subscribe(topics_.swarm, ros_type(kStringType, ros), kSwarmQueue);
   return frames;
 }
 
@@ -275,7 +267,7 @@ void RosbridgeRobot::publish_command(const Twist& command) {
   nlohmann::json msg = config_.twist_stamped
                            ? encode_twist_stamped({std::nullopt, "base_link", command}, config_.ros)
                            : encode_twist(command);
-  client_->send(encode(Publish{cmd_vel_topic_, std::move(msg), std::nullopt}));
+  client_->send(encode(Publish{topics_.cmd_vel, std::move(msg), std::nullopt}));
 }
 
 const Measurements& RosbridgeRobot::read() {
@@ -324,7 +316,7 @@ void RosbridgeRobot::write(const Twist& command) {
 void RosbridgeRobot::broadcast(const SwarmMessage& message) {
   SwarmMessage out = message;
   out.sender = spec_.index;
-  client_->send(encode(Publish{swarm_topic_, encode_swarm_message(out), std::nullopt}));
+  client_->send(encode(Publish{topics_.swarm, encode_swarm_message(out), std::nullopt}));
 }
 
 std::vector<ConnectorEvent> RosbridgeRobot::take_events() {

@@ -123,7 +123,7 @@ int agent_command(const AgentArgs& args) {
   cn::RosbridgeRobotSpec spec;
   spec.index = static_cast<std::uint32_t>(index);
   spec.id = me.id;
-  for (const environment::Landmark& l : sc.world.landmarks) spec.landmarks.push_back(l.id);
+  spec.landmarks = landmark_ids(sc);
   // The known map: the obstacles within the range sensor's reach, as the simulator gives them.
   if (sc.map_known) spec.world = sc.world;
   spec.sensor_range = family.sensors.range.max_range;
@@ -143,10 +143,6 @@ int agent_command(const AgentArgs& args) {
   double next_record = 0.0;
   std::cout << "agent " << me.id << ": connecting to " << args.connect << std::endl;
 
-  const auto arrived = [&](const behaviours::Pose2& p, const AgentSpec& a) {
-    return a.goal && std::hypot(p.x - a.goal->x(), p.y - a.goal->y()) <=
-                         sc.families[a.family].robot.goal_tolerance;
-  };
   // The robot's clock is its body's (odometry stamps: simulated time, or ROS time since the
   // epoch); the blocks run once per control period of it, never twice on one stamp, and the
   // scenario's duration counts from the first stamp. Without any measurement for the duration
@@ -200,7 +196,7 @@ int agent_command(const AgentArgs& args) {
         }
       }
       robot.clear_decisions();
-      const bool done_here = !me.leader && arrived(at, me);
+      const bool done_here = !me.leader && at_goal(sc, index, at);
       // Every record period, and the pose it arrives at.
       if (record && (now >= next_record || done_here)) {
         record->pose(now, at, body.odometry_twist(), robot.telemetry());
@@ -218,7 +214,7 @@ int agent_command(const AgentArgs& args) {
           robot.task().follower() ? robot.strategy().leader : std::nullopt;
       if (leader) {
         const behaviours::NeighbourState* l = robot.neighbours().find(*leader);
-        if (l && arrived(l->pose, sc.agents[*leader])) {
+        if (l && at_goal(sc, *leader, l->pose)) {
           std::cout << "agent " << me.id << ": t=" << body.last_stamp() << " s: leader "
                     << sc.agents[*leader].id << " reached its goal" << std::endl;
           status = 0;

@@ -37,8 +37,7 @@ double seconds_since(Clock::time_point t0) {
 // One robot's topics and the last command its body received.
 struct Exposed {
   cn::ConnectorConfig config;
-  std::string odom, scan, compass, cmd_vel;
-  std::vector<std::string> bearings;  // per landmark, in world order
+  cn::RobotTopics topics;
   behaviours::Twist command;
   double command_at = -std::numeric_limits<double>::infinity();  // wall s, since the start
   std::uint64_t bad_commands = 0;
@@ -108,23 +107,13 @@ int serve_sim_command(const ServeSimArgs& args) {
   for (std::size_t i = 0; i < sc.agents.size(); ++i) {
     Exposed& e = exposed[i];
     e.config = connector_of(sc, i);
-    const auto topic = [&](const std::string& name) {
-      return cn::resolve_topic(e.config.ns, name);
-    };
-    e.odom = topic(e.config.odom);
-    e.scan = topic(e.config.scan);
-    e.compass = topic(e.config.compass);
-    e.cmd_vel = topic(e.config.cmd_vel);
-    broker->advertise(e.odom, cn::ros_type(cn::kOdometryType, e.config.ros));
-    broker->advertise(e.scan, cn::ros_type(cn::kLaserScanType, e.config.ros));
-    broker->advertise(e.compass, cn::ros_type(cn::kFloat64Type, e.config.ros));
-    for (const environment::Landmark& l : sc.world.landmarks) {
-      e.bearings.push_back(topic(e.config.bearing + "/" + l.id));
-      broker->advertise(e.bearings.back(), cn::ros_type(cn::kFloat64Type, e.config.ros));
-    }
-    broker->listen(e.cmd_vel,
-                   cn::ros_type(e.config.twist_stamped ? cn::kTwistStampedType : cn::kTwistType,
-                                e.config.ros));
+    e.topics = connector_topics(sc, i);
+    broker->advertise(e.topics.odom, cn::ros_type(cn::kOdometryType, e.config.ros));
+    broker->advertise(e.topics.scan, cn::ros_type(cn::kLaserScanType, e.config.ros));
+    broker->advertise(e.topics.compass, cn::ros_type(cn::kFloat64Type, e.config.ros));
+    for (const std::string& bearing : e.topics.bearings)
+      broker->advertise(bearing, cn::ros_type(cn::kFloat64Type, e.config.ros));
+    broker->listen(e.topics.cmd_vel, cn::command_type(e.config));
   }
   std::cout << "serve-sim: " << sc.name << ", " << sc.agents.size() << " robots, listening on ws://"
             << host << ":" << broker->port() << std::endl;
@@ -164,15 +153,15 @@ int serve_sim_command(const ServeSimArgs& args) {
         odom.stamp = t;
         odom.pose = sim.pose(i);  // the body's odometry frame is the world's (docs/connector.md)
         odom.twist = {m.odometry.u, m.odometry.w};
-        broker->publish(e.odom, cn::encode_odometry(odom, e.config.ros));
-        if (m.compass) broker->publish(e.compass, cn::encode_float64(*m.compass));
+        broker->publish(e.topics.odom, cn::encode_odometry(odom, e.config.ros));
+        if (m.compass) broker->publish(e.topics.compass, cn::encode_float64(*m.compass));
         for (const environment::BearingReading& b : m.bearings)
-          if (b.landmark < e.bearings.size())
-            broker->publish(e.bearings[b.landmark], cn::encode_float64(b.alpha));
-        if (m.scan_is_new && broker->subscribers(e.scan) > 0)
-          broker->publish(e.scan,
+          if (b.landmark < e.topics.bearings.size())
+            broker->publish(e.topics.bearings[b.landmark], cn::encode_float64(b.alpha));
+        if (m.scan_is_new && broker->subscribers(e.topics.scan) > 0)
+          broker->publish(e.topics.scan,
                           cn::encode_laser_scan(m.scan, e.config.ros, e.config.ns + "/base_scan"));
-        for (const nlohmann::json& msg : broker->take(e.cmd_vel)) {
+        for (const nlohmann::json& msg : broker->take(e.topics.cmd_vel)) {
           const auto command = decode_command(e, msg);
           if (!command || !std::isfinite(command->v) || !std::isfinite(command->w)) {
             ++e.bad_commands;
@@ -188,15 +177,11 @@ int serve_sim_command(const ServeSimArgs& args) {
       }
     }
     for (std::size_t i = 0; i < sc.agents.size(); ++i) {
-      const AgentSpec& a = sc.agents[i];
-      if (!a.goal || reached[i]) continue;
-      const behaviours::Pose2& p = sim.pose(i);
-      if (std::hypot(p.x - a.goal->x(), p.y - a.goal->y()) <=
-          sc.families[a.family].robot.goal_tolerance) {
-        reached[i] = true;
-        ++reached_count;
-        std::cout << "serve-sim: t=" << t << " s: " << a.id << " reached its goal" << std::endl;
-      }
+      if (reached[i] || !at_goal(sc, i, sim.pose(i))) continue;
+      reached[i] = true;
+      ++reached_count;
+      std::cout << "serve-sim: t=" << t << " s: " << sc.agents[i].id << " reached its goal"
+                << std::endl;
     }
     // Once the stop condition holds the world goes on a little (the robots hold at their
     // goals), so that every agent sees its arrival in its odometry before the link goes.

@@ -101,6 +101,19 @@ inline environment::connectors::ConnectorConfig connector_of(const Scenario& sc,
   return c;
 }
 
+// The ids of the world's landmarks, in world order (the bearing topics follow it).
+inline std::vector<std::string> landmark_ids(const Scenario& sc) {
+  std::vector<std::string> ids;
+  for (const environment::Landmark& l : sc.world.landmarks) ids.push_back(l.id);
+  return ids;
+}
+
+// Robot `agent`'s topics (docs/connector.md).
+inline environment::connectors::RobotTopics connector_topics(const Scenario& sc, std::size_t agent) {
+  const environment::connectors::ConnectorConfig c = connector_of(sc, agent);
+  return environment::connectors::robot_topics(c, c.ns, landmark_ids(sc));
+}
+
 struct LoadOptions {
   std::vector<std::string> overrides;  // --set key=value
   std::optional<std::uint64_t> seed;   // --seed

@@ -4,8 +4,10 @@
 // fills it; docs/connector.md has the table of defaults. Both sides use it: the agent's
 // RosbridgeRobot subscribes where serve-sim (or the real robot) publishes, and the other way.
 #include <cstddef>
+#include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "robocoop/environment/connectors/rosbridge_protocol.hpp"
 
@@ -39,6 +41,26 @@ struct ConnectorConfig {
 inline std::string resolve_topic(std::string_view ns, std::string_view name) {
   if (!name.empty() && name.front() == '/') return std::string(name);
   return robot_topic(ns, name);
+}
+
+// A robot's topics, resolved in its namespace `ns`: the one place where the agent's body and
+// serve-sim (and the scenario's check) agree on them.
+struct RobotTopics {
+  std::string cmd_vel, odom, scan, compass, swarm;
+  std::vector<std::string> bearings;  // one per landmark, in `landmarks` order
+};
+inline RobotTopics robot_topics(const ConnectorConfig& c, std::string_view ns,
+                                std::span<const std::string> landmarks) {
+  RobotTopics t{resolve_topic(ns, c.cmd_vel), resolve_topic(ns, c.odom),  resolve_topic(ns, c.scan),
+                resolve_topic(ns, c.compass), resolve_topic(ns, c.swarm), {}};
+  for (const std::string& id : landmarks)
+    t.bearings.push_back(resolve_topic(ns, c.bearing + "/" + id));
+  return t;
+}
+
+// The type its commands travel as: Twist, or TwistStamped.
+inline std::string command_type(const ConnectorConfig& c) {
+  return ros_type(c.twist_stamped ? kTwistStampedType : kTwistType, c.ros);
 }
 
 }  // namespace robocoop::environment::connectors

@@ -130,9 +130,9 @@ class RosbridgeRobot final : public RobotIO {
   RosbridgeRobotStats stats() const;
 
   // The resolved topic names.
-  const std::string& cmd_vel_topic() const { return cmd_vel_topic_; }
-  const std::string& odom_topic() const { return odom_topic_; }
-  const std::string& swarm_topic() const { return swarm_topic_; }
+  const std::string& cmd_vel_topic() const { return topics_.cmd_vel; }
+  const std::string& odom_topic() const { return topics_.odom; }
+  const std::string& swarm_topic() const { return topics_.swarm; }
 
  private:
   enum class TopicKind { odometry, scan, compass, bearing, swarm };
@@ -152,8 +152,7 @@ class RosbridgeRobot final : public RobotIO {
 
   ConnectorConfig config_;
   RosbridgeRobotSpec spec_;
-  std::string cmd_vel_topic_, odom_topic_, scan_topic_, compass_topic_, swarm_topic_;
-  std::vector<std::string> bearing_topics_;
+  RobotTopics topics_;
   std::unordered_map<std::string, Route> routes_;
   std::optional<ObstacleMap> map_;
   Rng loss_rng_;
