@@ -415,12 +415,16 @@ std::vector<Incoming> WebSocketServer::drain(std::size_t max_bytes) {
 }
 
 bool WebSocketServer::send(ConnectionId connection, std::string text) {
+  return send(connection, std::make_shared<const std::string>(std::move(text)));
+}
+
+bool WebSocketServer::send(ConnectionId connection, SharedText text) {
   const auto session = impl_->find(connection);
-  if (!session) {
+  if (!session || !text) {
     detail::bump(impl_->stats.dropped_offline);
     return false;
   }
-  return session->enqueue(std::make_shared<const std::string>(std::move(text)), true);
+  return session->enqueue(std::move(text), true);
 }
 
 std::size_t WebSocketServer::broadcast(std::string text) {

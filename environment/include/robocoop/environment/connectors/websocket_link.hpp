@@ -70,6 +70,9 @@ struct Incoming {
   std::string text;
 };
 
+// A text frame's payload shared, immutable, between the queues of the connections sending it.
+using SharedText = std::shared_ptr<const std::string>;
+
 struct WsUrl {
   std::string host;  // name or address; an IPv6 address without its brackets
   std::uint16_t port = 80;
@@ -115,7 +118,7 @@ class Inbox {
   std::size_t max_messages_;
 };
 
-using Frame = std::shared_ptr<const std::string>;
+using Frame = SharedText;
 
 // One connection's outbound frames: filled by any thread, emptied by the io thread one write
 // at a time. Pinned frames (the client's greeting) are written first and never dropped.

@@ -38,6 +38,9 @@ class WebSocketServer {
   // (unknown, closed, or closing), counted in dropped_offline. A full queue drops its oldest
   // waiting frame (dropped_out).
   bool send(ConnectionId connection, std::string text);
+  // The same with text shared between connections: one copy however many receive it (the
+  // broker's fan-out to subscribers). A null `text` is dropped (dropped_offline).
+  bool send(ConnectionId connection, SharedText text);
   // Queues one text frame for every open connection (one shared copy); returns how many.
   std::size_t broadcast(std::string text);
   // Closes a connection gracefully: what is already queued is written, then the close
