@@ -15,7 +15,10 @@ robocoop_test(test_environment
 )
 # The connector: its WebSocket transport (against misbehaving peers written with Beast itself),
 # the rosbridge broker behind serve-sim, and the robot's body behind an agent.
-robocoop_test(test_connector_links
-  SOURCES test_websocket_link.cpp test_rosbridge_broker.cpp test_rosbridge_robot.cpp
-  LIBS robocoop_environment Boost::headers Threads::Threads
-)
+# One target each, so that each builds and runs alone.
+foreach(connector_test test_websocket_link test_rosbridge_broker test_rosbridge_robot)
+  robocoop_test(${connector_test}
+    SOURCES ${connector_test}.cpp
+    LIBS robocoop_environment Boost::headers Threads::Threads
+  )
+endforeach()
