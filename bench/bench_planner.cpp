@@ -116,6 +116,9 @@ void solve_cases(benchmark::State& state, bool with_neighbours) {
   std::sort(evals.begin(), evals.end());
   state.counters["evals_p50"] = evals[evals.size() / 2];
   state.counters["evals_p99"] = evals[evals.size() * 99 / 100];
+  state.counters["evals_p90"] = evals[evals.size() * 90 / 100];
+  state.counters["evals_p95"] = evals[evals.size() * 95 / 100];
+  state.counters["evals_p97"] = evals[evals.size() * 97 / 100];
   const auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<std::size_t>(q * ms.size()))]; };
   state.counters["p50_ms"] = at(0.50);
   state.counters["p99_ms"] = at(0.99);
