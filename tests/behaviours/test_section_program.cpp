@@ -13,8 +13,6 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
-
 #include "robocoop/behaviours/planning/section_program.hpp"
 #include "planning_test_support.hpp"
 
@@ -291,66 +289,8 @@ TEST(SectionProgram, PlannedStepWithNeighboursAndIntuitiveSection) {
   su.problem.intuitive = &su.intuitive;
   const auto prog = su.program(false);
   // Per sample: + separation, + connection. The intuitive section shares the basis, so the
-  // deviation is bounded on the 6 free control points, after the speed rows (extra rows), and
-  // the rows that cannot bind within that bound are screened out of the solver's program:
-  // the separation and connection rows at the samples where the neighbour is more than
-  // max_deviation from binding. The rate rows all stay.
-  ASSERT_TRUE(prog->screened());
-  int kept = 0;
-  for (std::size_t k = 0; k < su.samples.size(); ++k) {
-    for (int r = 0; r < 4; ++r) EXPECT_TRUE(prog->kept(k, r)) << k << " rate row " << r;
-    for (int r = 0; r < 6; ++r) kept += prog->kept(k, r) ? 1 : 0;
-  }
-  EXPECT_LT(kept, 6 * 14);
-  check_program(su, *prog, {.per_sample = 4 + 1 + 1, .inequalities = kept + 7 + 6});
-}
-
-TEST(SectionProgram, ScreenedRowsCannotBindWithinTheDeviationBound) {
-  // Wherever the planned section is within max_deviation of the intuitive one, every row left
-  // out of the solver's program holds. Checked with the free control points pushed max_deviation from the
-  // intuitive ones toward each obstacle and neighbour, and in a spread of other directions.
-  Rig su;
-  su.use_obstacles();
-  su.problem.comm_range = 2.5;
-  su.neighbours = {
-      PlannedNeighbour{line_section({2.6, 0.3}, {1.4, 0.1}, 1.0, 2.0, {0.0, 0.15}), 0.2, true, false},
-      PlannedNeighbour{line_section({-1.0, 1.2}, {-1.4, 1.6}, 0.5, 2.0, {0.1, 0.0}), 0.25, false, true}};
-  su.problem.neighbours = su.neighbours;
-  su.intuitive = line_section({0.0, 0.0}, {0.95, 0.12}, 1.0, 2.0, {0.0, 0.05});
-  su.problem.intuitive = &su.intuitive;
-  const auto prog = su.program(false);
-  ASSERT_TRUE(prog->screened());
-  const int per = prog->per_sample();
-  const double eps = su.params.max_deviation;
-  std::vector<Vector2d> toward;
-  for (int k = 0; k < 16; ++k) toward.push_back({std::cos(0.3927 * k), std::sin(0.3927 * k)});
-  for (const Vector2d& c : {Vector2d(1.0, 0.55), Vector2d(1.3, -0.6), Vector2d(2.0, 0.2), Vector2d(-1.2, 1.4)})
-    for (int i = 2; i < 8; ++i) toward.push_back((c - su.intuitive.points[static_cast<std::size_t>(i)]).normalized());
-  int checked = 0;
-  std::vector<double> rows(static_cast<std::size_t>(per));
-  for (std::size_t d = 0; d < toward.size(); ++d) {
-    for (const double share : {1.0, 0.6}) {
-      std::vector<double> x(static_cast<std::size_t>(prog->variables()));
-      for (int i = 2; i < 8; ++i) {
-        // Toward it, each point a little turned another way, so that the shape changes too.
-        const double turn = 0.2 * std::sin(1.3 * i + static_cast<double>(d));
-        const Vector2d u = Eigen::Rotation2Dd(turn) * toward[d];
-        const Vector2d p = su.intuitive.points[static_cast<std::size_t>(i)] + share * eps * u;
-        x[static_cast<std::size_t>(2 * (i - 2))] = p.x();
-        x[static_cast<std::size_t>(2 * (i - 2) + 1)] = p.y();
-      }
-      for (std::size_t k = 0; k < su.samples.size(); ++k) {
-        prog->rows_at(x.data(), su.samples[k], rows.data());
-        for (int r = 0; r < per; ++r) {
-          if (prog->kept(k, r)) continue;
-          ++checked;
-          EXPECT_LE(rows[static_cast<std::size_t>(r)], 0.0) << "sample " << k << " row " << r << " direction " << d;
-        }
-      }
-    }
-  }
-  EXPECT_GT(checked, 10 * static_cast<int>(toward.size()));  // obstacle, wall and neighbour rows went
-  check_all_gradients(su, *prog, generic_x(*prog));
+  // deviation is bounded on the 6 free control points, after the speed rows (extra rows).
+  check_program(su, *prog, {.per_sample = 4 + 1 + 1, .inequalities = 6 * 14 + 7 + 6});
 }
 
 TEST(SectionProgram, DeviationOnTheControlPointsBoundsItEverywhere) {

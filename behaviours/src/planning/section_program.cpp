@@ -22,8 +22,7 @@ constexpr double kRateEps = 1e-4;     // (1 % of v_max)^2, relative: the floor o
 constexpr double kHeadingScale = 0.1;  // m: the goal-heading rows are in units of this
 constexpr double kStartSlack = 0.01;   // m: below the clearance a start already has
 constexpr int kReachChecks = 40;       // times along the horizon where a neighbour's reach is checked
-constexpr double kReachSlack = 1.05;
-constexpr double kScreenSlack = 0.02;  // m, on top of the deviation bound when screening rows   // on v_max: the limit holds at the samples, within tolerance between
+constexpr double kReachSlack = 1.05;   // on v_max: the limit holds at the samples, within tolerance between
 
 // Knot j of the clamped uniform knot vector of n control points, degree p, on [0, 1].
 double knot(int j, int n, int p) { return j <= p ? 0.0 : (j >= n ? 1.0 : static_cast<double>(j - p) / (n - p)); }
@@ -172,62 +171,6 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
   extra_rows_ = (at_rest_ ? 2 : 0) + (goal_heading_ ? 1 : 0) + (n - 1) +
                 (deviation_on_points_ ? variables_ / 2 : 0);
   cache_others(0);
-  screen(0);
-}
-
-void SectionProgram::screen(std::size_t from_sample) {
-  const std::size_t per = static_cast<std::size_t>(per_sample_);
-  keep_.resize(samples_.size() * per, 1);
-  first_row_.resize(samples_.size());
-  if (deviation_on_points_) {
-    // The planned section stays within max_deviation of the intuitive one at every time (the
-    // bound on the control points, extra_rows()), and a clearance is 1-Lipschitz in the
-    // position: a row that holds with that much to spare at the intuitive section's point
-    // holds all over the feasible set, and cannot bind. It is left out of the solver's
-    // program (SLSQP's subproblems grow with the rows), not out of the dense check
-    // (violation_at) that judges the result. The slack covers the tolerance on the deviation.
-    const double spare = 1.05 * params_.max_deviation + kScreenSlack;
-    const double R = problem_.radius + params_.safety_margin;
-    const std::size_t others = problem_.neighbours.size() + 1;
-    const int p = basis_.degree();
-    for (std::size_t k = from_sample; k < samples_.size(); ++k) {
-      const BasisSample& bs = samples_[k];
-      Vector2d zi = Vector2d::Zero();
-      for (int j = 0; j <= p; ++j)
-        zi += bs.value[0][static_cast<std::size_t>(j)] * problem_.intuitive->points[static_cast<std::size_t>(bs.first + j)];
-      char* keep = keep_.data() + k * per;
-      // The rate rows stay. (The sampled speed row too, although the rows on the derivative's
-      // control points imply it: without its margin, the 32-robot swap jams.)
-      std::size_t slot = 4 + (problem_.max_curvature ? 2 : 0);
-      for (std::size_t i = 0; i < obstacles_.size(); ++i) {
-        const double needed = clearances_[i] + (R - clearances_[i]) * bs.s;
-        const double d = signed_distance(zi, problem_.obstacles[static_cast<std::size_t>(obstacles_[i])]);
-        keep[slot++] = d - spare <= needed;
-      }
-      if (problem_.bounds) {
-        const auto& [lo, hi] = *problem_.bounds;
-        const double room[4] = {zi.x() - lo.x(), hi.x() - zi.x(), zi.y() - lo.y(), hi.y() - zi.y()};
-        for (std::size_t w = 0; w < 4; ++w) {
-          if (!walls_[w]) continue;
-          const double needed = wall_clearances_[w] + (R - wall_clearances_[w]) * bs.s;
-          keep[slot++] = room[w] - spare <= needed;
-        }
-      }
-      for (std::size_t i = 0; i < problem_.neighbours.size(); ++i) {
-        const double d = (zi - others_[k * others + i].z).norm();
-        if (avoid_[i])
-          keep[slot++] = d - spare <= problem_.radius + problem_.neighbours[i].radius + params_.neighbour_margin;
-        if (connect_[i]) keep[slot++] = d + spare >= problem_.comm_range - params_.neighbour_margin;
-      }
-    }
-  }
-  int row = 0;
-  for (std::size_t k = 0; k < samples_.size(); ++k) {
-    first_row_[k] = row;
-    row += static_cast<int>(std::count(keep_.begin() + static_cast<std::ptrdiff_t>(k * per),
-                                       keep_.begin() + static_cast<std::ptrdiff_t>((k + 1) * per), 1));
-  }
-  sample_rows_ = row;
 }
 
 void SectionProgram::cache_others(std::size_t from_sample) {
@@ -248,7 +191,6 @@ void SectionProgram::add_samples(std::span<const BasisSample> more) {
   const std::size_t before = samples_.size();
   samples_.insert(samples_.end(), more.begin(), more.end());
   cache_others(before);
-  screen(before);
 }
 
 double SectionProgram::duration(const double* x) const { return final_ ? x[duration_var_] : problem_.horizon; }
@@ -434,7 +376,7 @@ double SectionProgram::cost(const double* x, double* grad) const {
 }
 
 void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double margin, double* out,
-                                 double* jac, const FlatOutput* others, const char* keep) const {
+                                 double* jac, const FlatOutput* others) const {
   const int p = basis_.degree();
   Vector2d Z[4];
   for (int d = 0; d < 4; ++d) {
@@ -443,15 +385,8 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
       Z[d] += bs.value[static_cast<std::size_t>(d)][static_cast<std::size_t>(j)] * cv.P[static_cast<std::size_t>(bs.first + j)];
     Z[d] *= cv.inv[d];
   }
-  int row = 0, slot = 0;
-  // Whether the next row is screened out (it is skipped, not computed).
-  const auto skipped = [&] { return keep && !keep[slot]; };
+  int row = 0;
   const auto emit = [&](const Row& r) {
-    if (skipped()) {
-      ++slot;
-      return;
-    }
-    ++slot;
     out[row] = r.g;
     if (jac) {
       double* J = jac + static_cast<std::ptrdiff_t>(row) * variables_;
@@ -533,10 +468,6 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
   // Clearance from obstacles and walls, in metres.
   const double R = problem_.radius + params_.safety_margin;
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
-    if (skipped()) {
-      ++slot;
-      continue;
-    }
     const Distance dist = std::visit([&](const auto& s) { return signed_distance_with_gradient(z, s); },
                                      problem_.obstacles[static_cast<std::size_t>(obstacles_[i])]);
     Row g;
@@ -561,10 +492,6 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
   // Against sections that move with time: a neighbour's, or the robot's own intuitive one.
   const double t = problem_.start + bs.s * cv.T;
   const auto against = [&](const Section& other, const FlatOutput* known, double limit, bool keep_away) {
-    if (skipped()) {
-      ++slot;
-      return;
-    }
     const FlatOutput f = known ? *known : flat_at(other, t);
     const Vector2d delta = z - f.z;
     const double dist = std::max(delta.norm(), 1e-9);
@@ -682,16 +609,15 @@ void SectionProgram::extra_rows(const Curve& cv, double* out, double* jac) const
 
 void SectionProgram::inequality(const double* x, double* out, double* jac) const {
   const Curve cv = curve(x);
-  const std::size_t per = static_cast<std::size_t>(per_sample_);
+  const std::ptrdiff_t per = per_sample_;
   for (std::size_t k = 0; k < samples_.size(); ++k) {
-    const std::ptrdiff_t first = first_row_[k];
+    const std::ptrdiff_t first = static_cast<std::ptrdiff_t>(k) * per;
     // At the start the state is given (continuity): the limits there are the true ones.
     const double margin = samples_[k].s > 0.0 ? params_.sample_margin : 0.0;
     const FlatOutput* others = final_ ? nullptr : others_.data() + k * (problem_.neighbours.size() + 1);
-    sample_rows(cv, samples_[k], margin, out + first, jac ? jac + first * variables_ : nullptr, others,
-                deviation_on_points_ ? keep_.data() + k * per : nullptr);
+    sample_rows(cv, samples_[k], margin, out + first, jac ? jac + first * variables_ : nullptr, others);
   }
-  const std::ptrdiff_t first = sample_rows_;
+  const std::ptrdiff_t first = static_cast<std::ptrdiff_t>(samples_.size()) * per;
   extra_rows(cv, out + first, jac ? jac + first * variables_ : nullptr);
 }
 
@@ -785,10 +711,6 @@ void SectionProgram::chain_at_start(const Curve& cv, int d, const Vector2d& g, d
     jac[pt.var] += c * g.x();
     jac[pt.var + 1] += c * g.y();
   }
-}
-
-void SectionProgram::rows_at(const double* x, const BasisSample& at, double* out) const {
-  sample_rows(curve(x), at, 0.0, out, nullptr);
 }
 
 std::vector<double> SectionProgram::violation_at(const double* x, std::span<const BasisSample> sampling) const {
