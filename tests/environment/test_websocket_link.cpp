@@ -10,8 +10,11 @@
 #include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/websocket/stream.hpp>
+#include <any>
 #include <chrono>
+#include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -144,6 +147,95 @@ struct RawPeer {
   }
 };
 
+// A stuck peer: a socket with a small receive buffer, completing the handshake and then
+// reading nothing, so that what is sent to it piles up on the server.
+struct StuckPeer : RawPeer {
+  beast::error_code handshake(std::uint16_t port) {
+    ws.next_layer().open(tcp::v4());
+    ws.next_layer().set_option(asio::socket_base::receive_buffer_size(4096));
+    return RawPeer::handshake(port);
+  }
+};
+
+// ----------------------------------------------------------------------- the queues, alone
+
+detail::Frame frame_of(std::size_t bytes, char fill = 'f') {
+  return std::make_shared<const std::string>(bytes, fill);
+}
+
+Incoming message_of(ConnectionId connection, std::string text) {
+  Incoming item;
+  item.connection = connection;
+  item.text = std::move(text);
+  return item;
+}
+
+TEST(TransportQueues, OutboxIsBoundedInBytesKeepingPinnedFramesAndTheNewest) {
+  detail::Outbox outbox(100, 1000);
+  outbox.open({frame_of(600, 'g')});  // a greeting: counted, never dropped
+  EXPECT_EQ(outbox.push(frame_of(300, 'a')).dropped, 0u);
+  auto pushed = outbox.push(frame_of(300, 'b'));  // 1200 bytes: the oldest unpinned goes
+  EXPECT_TRUE(pushed.accepted);
+  EXPECT_EQ(pushed.dropped, 1u);
+  pushed = outbox.push(frame_of(2000, 'c'));  // over the budget alone: kept, all else dropped
+  EXPECT_EQ(pushed.dropped, 1u);
+  std::string order;
+  for (int i = 0; i < 3; ++i) {
+    const detail::Frame next = outbox.next();
+    if (!next) break;
+    order += next->front();
+    outbox.done();
+  }
+  EXPECT_EQ(order, "gc");
+  // Written frames leave the budget: two of 400 fit again.
+  EXPECT_EQ(outbox.push(frame_of(400)).dropped, 0u);
+  EXPECT_EQ(outbox.push(frame_of(400)).dropped, 0u);
+  EXPECT_EQ(outbox.push(frame_of(400)).dropped, 1u);
+}
+
+TEST(TransportQueues, InboxBoundsEachConnectionAndKeepsArrivalOrder) {
+  detail::Inbox inbox(3, 1000, 4);
+  Incoming opened;
+  opened.connection = 2;
+  opened.kind = Kind::opened;
+  EXPECT_EQ(inbox.push(opened, 0), 0u);
+  EXPECT_EQ(inbox.push(message_of(2, "b0"), 100), 0u);
+  for (int i = 0; i < 10; ++i) inbox.push(message_of(1, "a" + std::to_string(i)), 100);
+  EXPECT_EQ(inbox.push(message_of(2, "b1"), 100), 0u);  // 1 flooded, 2 untouched
+  EXPECT_EQ(inbox.push(message_of(1, "a10"), 100), 1u);  // messages: a7 goes
+  EXPECT_EQ(inbox.push(message_of(1, "big"), 850), 2u);  // a8 (count), a9 (bytes); b0, b1 stay
+  EXPECT_EQ(inbox.push(message_of(1, "huge"), 5000), 2u);  // over alone: kept, alone
+  std::vector<std::string> order;
+  for (const Incoming& i : inbox.drain()) order.push_back(i.kind == Kind::opened ? "open" : i.text);
+  EXPECT_EQ(order, (std::vector<std::string>{"open", "b0", "b1", "huge"}));
+  EXPECT_TRUE(inbox.drain().empty());
+}
+
+TEST(TransportQueues, InboxHoldsAtMostConnectionsWorthClosedOnesFirst) {
+  Incoming closed;
+  closed.kind = Kind::closed;
+  detail::Inbox inbox(2, 1000, 2);  // two connections' worth
+  EXPECT_EQ(inbox.push(message_of(1, "1a"), 10), 0u);  // 1 stays open
+  for (ConnectionId c : {2, 3}) {                       // 2 and 3 close, not yet drained
+    EXPECT_EQ(inbox.push(message_of(c, std::to_string(c) + "a"), 10), c == 3 ? 2u : 0u);
+    EXPECT_EQ(inbox.push(message_of(c, std::to_string(c) + "b"), 10), 0u);
+    closed.connection = c;
+    EXPECT_EQ(inbox.push(closed, 0), 0u);
+  }
+  // 3 was the third to hold messages: 2, closed, lost its own; 1, open and older, kept its.
+  std::vector<std::string> order;
+  for (const Incoming& i : inbox.drain()) order.push_back(i.kind == Kind::closed ? "x" : i.text);
+  EXPECT_EQ(order, (std::vector<std::string>{"1a", "x", "3a", "3b", "x"}));
+}
+
+TEST(TransportQueues, DrainBudgetCountsMessagesAsReceived) {
+  detail::Inbox inbox(100, 100000, 1);
+  for (int i = 0; i < 4; ++i) inbox.push(message_of(0, ""), 1000);  // text cleared by a hook
+  EXPECT_EQ(inbox.drain(2500).size(), 2u);
+  EXPECT_EQ(inbox.drain(10).size(), 1u);  // at least one
+  EXPECT_EQ(inbox.drain().size(), 1u);
+}
+
 // ------------------------------------------------------------------------------ URL parsing
 
 TEST(WsUrl, ParsesHostPortAndPath) {
@@ -195,6 +287,17 @@ TEST(WebSocketClient, BadUrlThrowsNamingTheUrl) {
   EXPECT_THROW(WebSocketClient("ws://robot:0"), std::invalid_argument);
   EXPECT_THROW(WebSocketClient("ws://h:1", LinkLimits{}, Backoff{0.0, 1.0, 2.0}),
                std::invalid_argument);
+}
+
+TEST(WebSocketLink, ZeroByteBudgetsAreRejected) {
+  LinkLimits no_queue_bytes;
+  no_queue_bytes.max_queue_bytes = 0;
+  LinkLimits no_inbound_bytes;
+  no_inbound_bytes.max_inbound_bytes = 0;
+  for (const LinkLimits& bad : {no_queue_bytes, no_inbound_bytes}) {
+    EXPECT_THROW(WebSocketServer("127.0.0.1", 0, bad), std::invalid_argument);
+    EXPECT_THROW(WebSocketClient("ws://127.0.0.1:1", bad), std::invalid_argument);
+  }
 }
 
 // ---------------------------------------------------------------------------------- binding
@@ -475,6 +578,37 @@ TEST(WebSocketServer, PeerThatNeverReadsDoesNotStallOthers) {
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 500ms);
 }
 
+TEST(WebSocketServer, StuckPeerHoldsAtMostTheQueueBytes) {
+  LinkLimits limits;
+  limits.max_queue_bytes = 1 << 20;  // ten frames of 100 kB; max_queue (1024) does not bite
+  WebSocketServer server("127.0.0.1", 0, limits);
+  StuckPeer stuck;
+  ASSERT_FALSE(stuck.handshake(server.port()));
+  Log slog;
+  const auto id = wait_opened(server, slog, 1);
+  ASSERT_TRUE(id);
+
+  // 20 MB: far more than the socket buffers take, so most of it waits on the server.
+  constexpr std::uint64_t kFrames = 200;
+  constexpr std::size_t kBytes = 100 * 1000;
+  std::string payload(kBytes, 'p');
+  for (std::uint64_t i = 0; i < kFrames; ++i) {
+    payload.replace(0, 8, std::to_string(10000000 + i));
+    ASSERT_TRUE(server.send(*id, payload));
+    // Every frame sent is written, dropped or waiting: at most the budget's worth waits, and
+    // one more is being written.
+    const LinkStats s = server.stats();
+    ASSERT_LE(i + 1 - s.dropped_out - s.frames_out, limits.max_queue_bytes / kBytes + 1) << i;
+  }
+  EXPECT_GT(server.stats().dropped_out, 0u);  // the budget was reached
+  // The newest frame is never the one dropped: the peer, reading at last, ends with it.
+  std::string last;
+  while (last.substr(0, 8) != std::to_string(10000000 + kFrames - 1)) {
+    last = stuck.read_text();
+    ASSERT_NE(last, "<error>");
+  }
+}
+
 TEST(WebSocketServer, OversizedFrameClosesThatConnectionOnly) {
   LinkLimits limits;
   limits.max_frame_bytes = 1000;
@@ -632,6 +766,165 @@ TEST(WebSocketLink, InboundQueueIsBoundedDropOldest) {
   EXPECT_EQ(slog.messages(), expected);
   EXPECT_EQ(slog.count(Kind::opened), 1u);  // events are never dropped
   EXPECT_EQ(server.stats().dropped_in, 90u);
+}
+
+TEST(WebSocketLink, InboundQueueIsBoundedInBytes) {
+  LinkLimits limits;
+  limits.max_inbound_bytes = 10500;  // ten frames of 1000 bytes
+  WebSocketServer server("127.0.0.1", 0, limits);
+  WebSocketClient client(url_of(server.port()), limits, kFast);
+  Log slog, clog;
+  const auto id = wait_opened(server, slog, 1);
+  ASSERT_TRUE(id);
+  ASSERT_TRUE(eventually([&] { return client.connected(); }));
+  for (int i = 0; i < 100; ++i) {
+    const std::string text = std::to_string(1000 + i) + std::string(996, '.');
+    client.send(text);
+    server.send(*id, text);
+  }
+  client.send(std::string(20000, 'L'));  // over the budget alone: kept, and alone
+  ASSERT_TRUE(eventually([&] {
+    return server.stats().frames_in == 101 && client.stats().frames_in == 100;
+  }));
+  slog.pull(server);
+  clog.pull(client);
+  EXPECT_EQ(slog.messages(), std::vector<std::string>{std::string(20000, 'L')});
+  EXPECT_EQ(server.stats().dropped_in, 100u);
+  const auto kept = clog.messages();
+  ASSERT_EQ(kept.size(), 10u);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(kept[i].substr(0, 4), std::to_string(1090 + i));
+  EXPECT_EQ(client.stats().dropped_in, 90u);
+  EXPECT_EQ(clog.count(Kind::opened), 1u);
+}
+
+TEST(WebSocketServer, FloodingConnectionDropsOnlyItsOwnFrames) {
+  LinkLimits limits;
+  limits.max_inbound = 50;
+  WebSocketServer server("127.0.0.1", 0, limits);
+  WebSocketClient quiet(url_of(server.port()), LinkLimits{}, kFast);
+  ASSERT_TRUE(eventually([&] { return quiet.connected(); }));
+  for (int i = 0; i < 5; ++i) quiet.send("quiet " + std::to_string(i));
+  ASSERT_TRUE(eventually([&] { return server.stats().frames_in == 5; }));
+  // The flood comes after: with one bound for all, the quiet frames, oldest, would go first.
+  LinkLimits deep;  // so that the flooding client itself drops nothing
+  deep.max_queue = 4096;
+  WebSocketClient flood(url_of(server.port()), deep, kFast);
+  ASSERT_TRUE(eventually([&] { return flood.connected(); }));
+  constexpr int kFlood = 2000;
+  for (int i = 0; i < kFlood; ++i) flood.send("flood " + std::to_string(i));
+  ASSERT_TRUE(eventually([&] { return server.stats().frames_in == 5 + kFlood; }));
+
+  Log slog;
+  slog.pull(server);
+  const auto ids = slog.opened();
+  ASSERT_EQ(ids.size(), 2u);
+  std::vector<std::string> expected;
+  for (int i = 0; i < 5; ++i) expected.push_back("quiet " + std::to_string(i));
+  EXPECT_EQ(slog.messages(ids[0]), expected);
+  expected.clear();
+  for (int i = kFlood - 50; i < kFlood; ++i) expected.push_back("flood " + std::to_string(i));
+  EXPECT_EQ(slog.messages(ids[1]), expected);
+  EXPECT_EQ(server.stats().dropped_in, static_cast<std::uint64_t>(kFlood - 50));
+  // In arrival order across connections: the quiet frames came first.
+  EXPECT_EQ(slog.messages().front(), "quiet 0");
+}
+
+// ------------------------------------------------------------------------------- frame hook
+
+struct Decoded {
+  std::thread::id thread;
+  std::string text;
+};
+
+// Waits for `n` messages on `link`, then returns all that it handed out.
+template <typename Link>
+std::vector<Incoming> drain_until(Link& link, std::size_t n) {
+  std::vector<Incoming> items;
+  std::size_t messages = 0;
+  eventually([&] {
+    for (Incoming& i : link.drain()) {
+      messages += i.kind == Kind::message ? 1 : 0;
+      items.push_back(std::move(i));
+    }
+    return messages >= n;
+  });
+  return items;
+}
+
+TEST(WebSocketLink, FrameHookRunsOnTheIoThread) {
+  const FrameHook decode = [](Incoming& in) {
+    in.decoded = Decoded{std::this_thread::get_id(), in.text};
+    in.text.clear();
+    in.connection = 999;  // not the hook's to change: undone
+    in.kind = Kind::closed;
+  };
+  WebSocketServer server("127.0.0.1", 0);
+  WebSocketClient client(url_of(server.port()), LinkLimits{}, kFast);
+  client.set_frame_hook(decode);
+  Log slog;
+  const auto id = wait_opened(server, slog, 1);
+  ASSERT_TRUE(id);
+  ASSERT_TRUE(eventually([&] { return client.connected(); }));
+  client.send("early");
+  ASSERT_TRUE(eventually([&] { return server.stats().frames_in == 1; }));
+  server.set_frame_hook(decode);  // "early" is queued already: left as it is
+  client.send("late 1");
+  client.send("late 2");
+  server.send(*id, "to client");
+
+  const auto at_server = drain_until(server, 3);
+  std::vector<std::string> texts;
+  for (const Incoming& in : at_server) {
+    ASSERT_EQ(in.kind, Kind::message);  // the opened event was pulled by wait_opened
+    EXPECT_EQ(in.connection, *id);
+    const auto* d = std::any_cast<Decoded>(&in.decoded);
+    if (in.text == "early") {
+      EXPECT_FALSE(in.decoded.has_value());
+      texts.push_back(in.text);
+      continue;
+    }
+    ASSERT_NE(d, nullptr);
+    EXPECT_TRUE(in.text.empty());
+    EXPECT_NE(d->thread, std::this_thread::get_id());
+    texts.push_back(d->text);
+  }
+  EXPECT_EQ(texts, (std::vector<std::string>{"early", "late 1", "late 2"}));
+
+  const auto at_client = drain_until(client, 1);
+  ASSERT_EQ(at_client.size(), 2u);
+  EXPECT_EQ(at_client[0].kind, Kind::opened);  // events are not the hook's
+  EXPECT_FALSE(at_client[0].decoded.has_value());
+  EXPECT_EQ(at_client[1].kind, Kind::message);
+  EXPECT_EQ(at_client[1].connection, 0u);
+  const auto* d = std::any_cast<Decoded>(&at_client[1].decoded);
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->text, "to client");
+  EXPECT_NE(d->thread, std::this_thread::get_id());
+  EXPECT_EQ(server.stats().hook_errors + client.stats().hook_errors, 0u);
+}
+
+TEST(WebSocketLink, ThrowingFrameHookIsCountedAndTheFrameDelivered) {
+  WebSocketServer server("127.0.0.1", 0);
+  WebSocketClient client(url_of(server.port()), LinkLimits{}, kFast);
+  client.set_frame_hook([](Incoming& in) {
+    const bool bad = in.text.rfind("bad", 0) == 0;
+    in.decoded = in.text.size();
+    in.text.clear();
+    if (bad) throw std::runtime_error("cannot decode");
+  });
+  Log slog;
+  const auto id = wait_opened(server, slog, 1);
+  ASSERT_TRUE(id);
+  for (const char* text : {"good", "bad frame", "good again"}) server.send(*id, text);
+  const auto items = drain_until(client, 3);
+  ASSERT_EQ(items.size(), 4u);  // opened, then the three
+  EXPECT_TRUE(items[1].text.empty());
+  EXPECT_EQ(std::any_cast<std::size_t>(items[1].decoded), 4u);
+  EXPECT_EQ(items[2].text, "bad frame");  // as received, undecoded
+  EXPECT_FALSE(items[2].decoded.has_value());
+  EXPECT_EQ(std::any_cast<std::size_t>(items[3].decoded), 10u);
+  EXPECT_EQ(client.stats().hook_errors, 1u);
+  EXPECT_EQ(client.stats().dropped_in, 0u);
 }
 
 TEST(WebSocketLink, StopIsPromptWithConnectionsOpen) {

@@ -108,26 +108,64 @@ LinkStats AtomicStats::snapshot() const {
   s.handshake_failures = handshake_failures.load(relaxed);
   s.connect_failures = connect_failures.load(relaxed);
   s.reconnects = reconnects.load(relaxed);
+  s.hook_errors = hook_errors.load(relaxed);
   return s;
 }
 
-bool Inbox::push(Incoming item) {
+bool Inbox::is_message(const Entry& entry) {
+  return entry.item.kind == Incoming::Kind::message;
+}
+
+Inbox::Inbox(std::size_t max_messages, std::size_t max_bytes, std::size_t connections)
+    : max_messages_(max_messages), max_bytes_(max_bytes), connections_(connections) {}
+
+std::size_t Inbox::push(Incoming item, std::size_t bytes) {
   std::lock_guard lock(mutex_);
-  bool dropped = false;
+  Queue& queue = queues_[item.connection];
+  std::size_t dropped = 0;
   if (item.kind == Incoming::Kind::message) {
-    if (messages_ >= max_messages_) {
-      const auto oldest = std::find_if(items_.begin(), items_.end(), [](const Incoming& i) {
-        return i.kind == Incoming::Kind::message;
-      });
-      if (oldest != items_.end()) {
-        items_.erase(oldest);
-        --messages_;
-        dropped = true;
-      }
-    }
-    ++messages_;
+    while ((queue.messages >= max_messages_ || queue.bytes + bytes > max_bytes_) &&
+           drop_oldest(queue))
+      ++dropped;
+    // Only connections that closed before the owner drained them can push this over (live
+    // ones are at most max_connections): what they left goes, never a live one's.
+    if (queue.messages == 0 && holding_ >= connections_) dropped += evict_one_connection();
+    if (queue.messages++ == 0) ++holding_;
+    queue.bytes += bytes;
   }
-  items_.push_back(std::move(item));
+  queue.entries.push_back({next_seq_++, bytes, std::move(item)});
+  return dropped;
+}
+
+bool Inbox::drop_oldest(Queue& queue) {
+  // Only events, and few of them, come before a queue's oldest message.
+  const auto oldest = std::find_if(queue.entries.begin(), queue.entries.end(), is_message);
+  if (oldest == queue.entries.end()) return false;
+  queue.bytes -= oldest->bytes;
+  if (--queue.messages == 0) --holding_;
+  queue.entries.erase(oldest);
+  return true;
+}
+
+std::size_t Inbox::evict_one_connection() {
+  // A closed queue ends with its closed event; among those (else among all), the one whose
+  // oldest message arrived first.
+  Queue* victim = nullptr;
+  bool victim_closed = false;
+  std::uint64_t victim_seq = 0;
+  for (auto& [id, queue] : queues_) {
+    if (queue.messages == 0) continue;
+    const bool closed = queue.entries.back().item.kind == Incoming::Kind::closed;
+    const auto oldest = std::find_if(queue.entries.begin(), queue.entries.end(), is_message);
+    if (!victim || (closed && !victim_closed) ||
+        (closed == victim_closed && oldest->seq < victim_seq)) {
+      victim = &queue;
+      victim_closed = closed;
+      victim_seq = oldest->seq;
+    }
+  }
+  std::size_t dropped = 0;
+  while (victim && drop_oldest(*victim)) ++dropped;
   return dropped;
 }
 
@@ -135,12 +173,38 @@ std::vector<Incoming> Inbox::drain(std::size_t max_bytes) {
   std::vector<Incoming> taken;
   std::lock_guard lock(mutex_);
   std::size_t bytes = 0;
-  while (!items_.empty() && (taken.empty() || bytes + items_.front().text.size() <= max_bytes)) {
-    bytes += items_.front().text.size();
-    if (items_.front().kind == Incoming::Kind::message) --messages_;
-    taken.push_back(std::move(items_.front()));
-    items_.pop_front();
+  for (bool full = false; !full;) {
+    // The queue holding the earliest item, and when the earliest of the others arrived: the
+    // items before that are next in arrival order, taken in one run.
+    Queue* first = nullptr;
+    std::uint64_t others = std::numeric_limits<std::uint64_t>::max();
+    for (auto& [id, queue] : queues_) {
+      if (queue.entries.empty()) continue;
+      const std::uint64_t seq = queue.entries.front().seq;
+      if (first && seq > first->entries.front().seq) {
+        others = std::min(others, seq);
+        continue;
+      }
+      if (first) others = first->entries.front().seq;
+      first = &queue;
+    }
+    if (!first) break;
+    while (!first->entries.empty() && first->entries.front().seq < others) {
+      Entry& entry = first->entries.front();
+      if (!taken.empty() && bytes + entry.bytes > max_bytes) {
+        full = true;
+        break;
+      }
+      bytes += entry.bytes;
+      if (entry.item.kind == Incoming::Kind::message) {
+        first->bytes -= entry.bytes;
+        if (--first->messages == 0) --holding_;
+      }
+      taken.push_back(std::move(entry.item));
+      first->entries.pop_front();
+    }
   }
+  std::erase_if(queues_, [](const auto& entry) { return entry.second.entries.empty(); });
   return taken;
 }
 
@@ -149,11 +213,15 @@ Outbox::Pushed Outbox::push(Frame frame) {
   Pushed result;
   if (state_ != State::open) return result;
   result.accepted = true;
+  bytes_ += frame->size();
   items_.push_back({std::move(frame), false});
-  // Pinned frames are a prefix of the queue; the oldest unpinned one follows them.
-  if (items_.size() > max_pending_ && items_.size() > pinned_) {
-    items_.erase(items_.begin() + static_cast<std::ptrdiff_t>(pinned_));
-    result.dropped = true;
+  // Pinned frames are a prefix of the queue; the oldest unpinned one follows them. The last,
+  // the newest, stays.
+  while ((items_.size() > max_pending_ || bytes_ > max_bytes_) && items_.size() > pinned_ + 1) {
+    const auto oldest = items_.begin() + static_cast<std::ptrdiff_t>(pinned_);
+    bytes_ -= oldest->frame->size();
+    items_.erase(oldest);
+    ++result.dropped;
   }
   if (!writing_ && !wake_pending_) {
     wake_pending_ = true;
@@ -165,7 +233,11 @@ Outbox::Pushed Outbox::push(Frame frame) {
 void Outbox::open(const std::vector<Frame>& pinned) {
   std::lock_guard lock(mutex_);
   items_.clear();
-  for (const Frame& frame : pinned) items_.push_back({frame, true});
+  bytes_ = 0;
+  for (const Frame& frame : pinned) {
+    items_.push_back({frame, true});
+    bytes_ += frame->size();
+  }
   pinned_ = items_.size();
   state_ = State::open;
   writing_ = false;
@@ -181,6 +253,7 @@ std::size_t Outbox::close() {
   std::lock_guard lock(mutex_);
   const std::size_t discarded = items_.size();
   items_.clear();
+  bytes_ = 0;
   pinned_ = 0;
   state_ = State::closed;
   return discarded;
@@ -191,6 +264,7 @@ Frame Outbox::next() {
   wake_pending_ = false;
   if (state_ == State::closed || writing_ || items_.empty()) return nullptr;
   Frame frame = std::move(items_.front().frame);
+  bytes_ -= frame->size();
   if (items_.front().pinned) --pinned_;
   items_.pop_front();
   writing_ = true;

@@ -44,16 +44,24 @@ class WebSocketClient {
 
   // Queues a text frame on the current connection; never blocks. While disconnected the frame
   // is dropped (dropped_offline) and returns false: stale state is never replayed later. Frames
-  // still queued when a connection drops are dropped too. A full queue drops its oldest waiting
-  // frame (dropped_out).
+  // still queued when a connection drops are dropped too. A full queue (max_queue frames or
+  // max_queue_bytes) drops its oldest waiting frames (dropped_out).
   bool send(std::string text);
 
   // Frames received and connection events since the previous call, in arrival order; each
   // connection is an opened event (text = the URL), its frames, then a closed event (text =
   // why). Connection id is 0.
   // `max_bytes`: at most this much text (at least one item), the rest left for the next call,
-  // so that a flood cannot hold the owner's loop for long.
+  // so that a flood cannot hold the owner's loop for long. A message counts for its size as
+  // received, whatever the frame hook did to its text.
   std::vector<Incoming> drain(std::size_t max_bytes = std::numeric_limits<std::size_t>::max());
+
+  // Sets (or, empty, removes) the hook the io thread runs on every received message before
+  // queuing it (see FrameHook), on every connection. It must not block, nor call into the
+  // client. Messages queued before it is set are not run through it, so the owner still handles
+  // messages with `decoded` empty. Waits for a call of the previous hook in progress to end;
+  // that one is not called again.
+  void set_frame_hook(FrameHook hook);
 
   LinkStats stats() const;
 

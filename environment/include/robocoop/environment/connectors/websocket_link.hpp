@@ -2,12 +2,15 @@
 // What the rosbridge connector's WebSocket server and client share (DESIGN.md §10): limits,
 // counters, the items a link hands to its owner, and ws:// URL parsing. The transport moves
 // text frames; it knows nothing of JSON. Boost stays out of these headers: Beast and Asio live
-// in the .cpp files only.
+// in src/ only.
+#include <any>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -24,12 +27,21 @@ struct LinkLimits {
   // A received message larger than this closes its connection (close code 1009), counted in
   // LinkStats::oversized.
   std::size_t max_frame_bytes = std::size_t{1} << 20;
-  // Frames waiting to be written on one connection. When full, the oldest waiting frame is
-  // dropped (LinkStats::dropped_out): a slow or stuck peer loses old state, never stalls others.
+  // Frames waiting to be written on one connection, and their bytes (the frame being written
+  // aside). A frame that would exceed either drops the oldest waiting frames until it fits
+  // (LinkStats::dropped_out, one each): a slow or stuck peer loses old state, never stalls
+  // others, and holds a bounded amount of memory. The newest frame is always kept, even alone
+  // over max_queue_bytes.
   std::size_t max_queue = 1024;
-  // Received messages waiting for drain(), all connections together. When full, the oldest is
-  // dropped (LinkStats::dropped_in). Opened/closed events are never dropped.
+  std::size_t max_queue_bytes = std::size_t{8} << 20;
+  // Received messages waiting for drain() from one connection, and their bytes (as received).
+  // A message that would exceed either drops that connection's oldest waiting messages until it
+  // fits (LinkStats::dropped_in, one each), so a flooding peer loses its own frames, never
+  // another's; the newest is always kept. At most max_connections connections (a client: one)
+  // have messages waiting: past that, a closed connection whose messages were not drained yet
+  // loses them, the oldest first. Opened and closed events are never dropped.
   std::size_t max_inbound = 4096;
+  std::size_t max_inbound_bytes = std::size_t{16} << 20;
   // Server only: connections open or opening at once; one more is closed at once on accept
   // (LinkStats::refused).
   std::size_t max_connections = 64;
@@ -58,6 +70,7 @@ struct LinkStats {
   std::uint64_t handshake_failures = 0;  // server: TCP peers that never completed a handshake
   std::uint64_t connect_failures = 0;    // client: attempts that failed before opening
   std::uint64_t reconnects = 0;          // client: connections opened after the first one
+  std::uint64_t hook_errors = 0;         // the frame hook threw (the message queued as received)
 };
 
 // One item handed to the owner by drain().
@@ -67,8 +80,19 @@ struct Incoming {
   Kind kind = Kind::message;
   // message: the text frame. opened: the peer ("127.0.0.1:40312" on a server, the URL on a
   // client). closed: why, for logs ("eof", "closed by peer (1000)", "oversized frame", ...).
+  // A frame hook may have cleared a message's text.
   std::string text;
+  // message: what the frame hook made of it, if anything. Empty without a hook, when the hook
+  // threw, and for messages queued before the hook was set; always empty for events.
+  std::any decoded;
 };
+
+// Called by a link's io thread on every received text message before it is queued for drain():
+// the protocol layer's chance to parse off the owner's thread. It may fill `decoded` and clear
+// `text`; `connection` and `kind` are the link's (changes to them are undone). It must not
+// block, and must not call into the link. If it throws, the exception is counted
+// (LinkStats::hook_errors) and the message is queued as received, with `decoded` empty.
+using FrameHook = std::function<void(Incoming&)>;
 
 // A text frame's payload shared, immutable, between the queues of the connections sending it.
 using SharedText = std::shared_ptr<const std::string>;
@@ -94,7 +118,8 @@ namespace detail {
 struct AtomicStats {
   std::atomic<std::uint64_t> frames_in{0}, frames_out{0}, bytes_in{0}, bytes_out{0}, dropped_out{0},
       dropped_offline{0}, dropped_in{0}, oversized{0}, binary_frames{0}, connections_opened{0},
-      connections_closed{0}, refused{0}, handshake_failures{0}, connect_failures{0}, reconnects{0};
+      connections_closed{0}, refused{0}, handshake_failures{0}, connect_failures{0}, reconnects{0},
+      hook_errors{0};
   LinkStats snapshot() const;
 };
 
@@ -102,34 +127,57 @@ inline void bump(std::atomic<std::uint64_t>& counter, std::uint64_t n = 1) {
   counter.fetch_add(n, std::memory_order_relaxed);
 }
 
-// Received items waiting for drain(); bounded in messages, drop oldest.
+// Received items waiting for drain(), queued per connection and handed out in arrival order.
+// Each connection holds at most `max_messages` messages and `max_bytes` bytes of them (and its
+// newest message); at most `connections` connections hold messages. Events are never dropped,
+// nor counted.
 class Inbox {
  public:
-  explicit Inbox(std::size_t max_messages) : max_messages_(max_messages) {}
-  // Returns true when an older message had to be dropped to make room.
-  bool push(Incoming item);
-  // Items in arrival order, as many as fit in `max_bytes` of text (at least one).
+  Inbox(std::size_t max_messages, std::size_t max_bytes, std::size_t connections);
+  // `bytes`: what the item counts for: a message's size as received (a hook may have cleared
+  // its text), an event's text size. Returns how many older messages were dropped to make
+  // room: the same connection's oldest; or, when one more connection would hold messages than
+  // allowed, all those of the connection whose messages are the oldest, closed ones first.
+  std::size_t push(Incoming item, std::size_t bytes);
+  // Items in arrival order, as many as fit in `max_bytes` (each counted as pushed; at least one).
   std::vector<Incoming> drain(std::size_t max_bytes = std::numeric_limits<std::size_t>::max());
 
  private:
+  struct Entry {
+    std::uint64_t seq;  // arrival order across connections
+    std::size_t bytes;
+    Incoming item;
+  };
+  struct Queue {
+    std::deque<Entry> entries;
+    std::size_t messages = 0;
+    std::size_t bytes = 0;  // of its messages
+  };
+  static bool is_message(const Entry& entry);
+  bool drop_oldest(Queue& queue);
+  std::size_t evict_one_connection();
+
   std::mutex mutex_;
-  std::deque<Incoming> items_;
-  std::size_t messages_ = 0;
-  std::size_t max_messages_;
+  std::map<ConnectionId, Queue> queues_;  // empty ones are erased by drain()
+  std::uint64_t next_seq_ = 0;
+  std::size_t holding_ = 0;  // queues with messages
+  const std::size_t max_messages_, max_bytes_, connections_;
 };
 
 using Frame = SharedText;
 
 // One connection's outbound frames: filled by any thread, emptied by the io thread one write
-// at a time. Pinned frames (the client's greeting) are written first and never dropped.
+// at a time; at most `max_pending` frames and `max_bytes` bytes wait, pinned ones included.
+// Pinned frames (the client's greeting) are written first and never dropped.
 class Outbox {
  public:
-  explicit Outbox(std::size_t max_pending) : max_pending_(max_pending) {}
+  Outbox(std::size_t max_pending, std::size_t max_bytes)
+      : max_pending_(max_pending), max_bytes_(max_bytes) {}
 
   struct Pushed {
-    bool accepted = false;  // false: not open (nothing queued)
-    bool dropped = false;   // true: the oldest waiting unpinned frame was dropped for room
-    bool wake = false;      // true: the io thread must be told to write (post pump)
+    bool accepted = false;    // false: not open (nothing queued)
+    std::size_t dropped = 0;  // how many of the oldest waiting unpinned frames made room
+    bool wake = false;        // true: the io thread must be told to write (post pump)
   };
   Pushed push(Frame frame);
 
@@ -155,7 +203,8 @@ class Outbox {
   };
   std::mutex mutex_;
   std::deque<Item> items_;
-  std::size_t max_pending_;
+  std::size_t bytes_ = 0;  // of items_
+  const std::size_t max_pending_, max_bytes_;
   std::size_t pinned_ = 0;  // items_ starts with this many pinned frames
   State state_ = State::closed;
   bool writing_ = false;

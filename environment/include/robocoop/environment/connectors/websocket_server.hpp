@@ -31,12 +31,20 @@ class WebSocketServer {
   // order. Frames of one connection come in the order its peer sent them, between its opened
   // and its closed event.
   // `max_bytes`: at most this much text (at least one item), the rest left for the next call,
-  // so that a flood cannot hold the owner's loop for long.
+  // so that a flood cannot hold the owner's loop for long. A message counts for its size as
+  // received, whatever the frame hook did to its text.
   std::vector<Incoming> drain(std::size_t max_bytes = std::numeric_limits<std::size_t>::max());
 
+  // Sets (or, empty, removes) the hook the io thread runs on every received message before
+  // queuing it (see FrameHook), one message at a time whatever the connection. It must not
+  // block, nor call into the server. Messages queued before it is set are not run through it,
+  // so the owner still handles messages with `decoded` empty. Waits for a call of the previous
+  // hook in progress to end; that one is not called again.
+  void set_frame_hook(FrameHook hook);
+
   // Queues a text frame for one connection; never blocks. False when the connection is not open
-  // (unknown, closed, or closing), counted in dropped_offline. A full queue drops its oldest
-  // waiting frame (dropped_out).
+  // (unknown, closed, or closing), counted in dropped_offline. A full queue (max_queue frames or
+  // max_queue_bytes) drops its oldest waiting frames (dropped_out).
   bool send(ConnectionId connection, std::string text);
   // The same with text shared between connections: one copy however many receive it (the
   // broker's fan-out to subscribers). A null `text` is dropped (dropped_offline).
