@@ -7,3 +7,6 @@ add_dependencies(test_connector_cli robocoop)
 # Interop with the standard client: roslibjs (Node.js) drives a serve-sim robot over rosbridge.
 robocoop_test(test_roslibjs SOURCES test_roslibjs.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_roslibjs robocoop)
+# serve-sim alone: what it refuses from clients, its own watchdog in simulated time, its limits.
+robocoop_test(test_serve_sim_cli SOURCES test_serve_sim_cli.cpp LIBS robocoop_environment)
+add_dependencies(test_serve_sim_cli robocoop)

@@ -69,6 +69,7 @@ json text_msg(const std::string& data) {
 struct Peer {
   WebSocketClient ws;
   std::vector<json> got;
+  std::vector<std::string> raw;  // the same frames, as received
   std::size_t opened = 0;
   std::size_t closed = 0;
 
@@ -79,7 +80,10 @@ struct Peer {
     for (Incoming& i : ws.drain()) {
       if (i.kind == Kind::opened) ++opened;
       if (i.kind == Kind::closed) ++closed;
-      if (i.kind == Kind::message) got.push_back(json::parse(i.text));
+      if (i.kind == Kind::message) {
+        got.push_back(json::parse(i.text));
+        raw.push_back(std::move(i.text));
+      }
     }
   }
   std::vector<json> ops(const std::string& op) const {
@@ -255,6 +259,37 @@ TEST_F(Broker, LocalQueueKeepsTheNewest) {
   EXPECT_EQ(broker->stats().dropped_local, 6u);
 }
 
+TEST_F(Broker, LocalQueueKeepsTheNewestWithinItsByteBudget) {
+  BrokerLimits limits;
+  limits.max_local_queue_bytes = 10000;
+  start({}, limits);
+  broker->listen("/R1/cmd_vel", kTwistType);
+  Peer& a = connect();
+  const auto frame = [](int i, std::size_t size) {
+    return publish("/R1/cmd_vel", text_msg(std::to_string(i) + std::string(size, 'c')));
+  };
+  const std::size_t bytes = frame(0, 3000).size();  // three fit in 10,000, four do not
+  for (int i = 0; i < 10; ++i) a.ws.send(frame(i, 3000));
+  ASSERT_TRUE(until([&] { return broker->stats().routed == 10; }));
+  EXPECT_EQ(broker->stats().local_bytes, 3 * bytes);
+  EXPECT_EQ(broker->stats().dropped_local, 7u);
+  const auto got = broker->take("/R1/cmd_vel");
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got.front()["data"].get<std::string>()[0], '7');
+  EXPECT_EQ(got.back()["data"].get<std::string>()[0], '9');
+  EXPECT_EQ(broker->stats().local_bytes, 0u);
+  // A message over the budget by itself is kept, alone: the newest is what the local side wants.
+  a.ws.send(frame(1, 3000));
+  a.ws.send(frame(2, 20000));
+  ASSERT_TRUE(until([&] { return broker->stats().routed == 12; }));
+  EXPECT_EQ(broker->stats().local_bytes, frame(2, 20000).size());
+  const auto big = broker->take_latest("/R1/cmd_vel");
+  ASSERT_TRUE(big);
+  EXPECT_EQ((*big)["data"].get<std::string>().size(), 20001u);
+  EXPECT_EQ(broker->stats().local_bytes, 0u);
+  EXPECT_EQ(broker->stats().dropped_local, 8u);
+}
+
 // ----------------------------------------------------------------------------- throttling
 
 TEST_F(Broker, ThrottleRateWithoutQueueDropsWhatComesTooSoon) {
@@ -298,6 +333,194 @@ TEST_F(Broker, ThrottleRateWithQueueSendsTheNewestAtThatRate) {
   EXPECT_EQ(broker->subscribers("/q"), 1u);
   a.ws.send(unsubscribe("/q", "slow"));
   ASSERT_TRUE(until([&] { return broker->subscribers("/q") == 0; }));
+}
+
+// A message of `size` bytes of data, its first bytes naming it: `prefix` and `n`.
+json sized_msg(std::string prefix, std::size_t size, int n = -1) {
+  if (n >= 0) prefix += std::to_string(n);
+  prefix.resize(size, '.');
+  return text_msg(prefix);
+}
+
+TEST_F(Broker, PendingMessagesOfASubscriptionStayWithinItsByteBudget) {
+  BrokerLimits limits;
+  limits.max_pending_bytes_per_subscription = 100000;
+  start({}, limits);
+  Peer& a = connect();
+  a.ws.send(subscribe("/huge", "h", std::nullopt, 10000, 10));
+  a.ws.send(subscribe("/big", "b", std::nullopt, 100, 100));
+  ASSERT_TRUE(until([&] { return broker->subscribers("/big") == 1; }));
+  // One message larger than the budget is still queued, alone.
+  broker->publish("/huge", sized_msg("h0", 1000));  // goes out at once
+  broker->publish("/huge", sized_msg("h1", 1000));
+  broker->publish("/huge", sized_msg("h2", 150000));
+  EXPECT_GT(broker->stats().pending_bytes, 150000u);
+  EXPECT_LT(broker->stats().pending_bytes, 150100u);
+  EXPECT_EQ(broker->stats().dropped_by_budget, 1u);
+  a.ws.send(unsubscribe("/huge"));
+  ASSERT_TRUE(until([&] { return broker->subscribers("/huge") == 0; }));
+  EXPECT_EQ(broker->stats().pending_bytes, 0u);
+
+  // 20 messages of ~20 KB: the first goes out at once, four fit in the budget behind it.
+  for (int i = 0; i < 20; ++i)
+    broker->publish("/big", sized_msg("m", 20000, 100 + i));
+  const std::uint64_t held = broker->stats().pending_bytes;
+  EXPECT_GT(held, 4 * 20000u);
+  EXPECT_LE(held, 100000u);
+  EXPECT_EQ(broker->stats().dropped_by_budget, 1u + 15u);
+  EXPECT_EQ(broker->stats().dropped_by_throttle, 0u);
+  ASSERT_EQ(broker->connections().size(), 1u);
+  EXPECT_EQ(broker->connections()[0].pending_bytes, held);
+  // The oldest were dropped: the newest four follow the first, one per throttle_rate.
+  ASSERT_TRUE(until([&] { return a.count("/big") == 5; }));
+  std::vector<std::string> names;
+  for (const std::string& d : a.data("/big")) names.push_back(d.substr(0, 4));
+  EXPECT_EQ(names, (std::vector<std::string>{"m100", "m116", "m117", "m118", "m119"}));
+  EXPECT_EQ(broker->stats().pending_bytes, 0u);
+  EXPECT_EQ(a.data("/huge").size(), 1u);
+}
+
+TEST_F(Broker, PendingMessagesOfAConnectionStayWithinItsByteBudgetOldestDroppedFirst) {
+  BrokerLimits limits;
+  limits.max_pending_bytes_per_connection = 250000;  // 12 messages of ~20 KB
+  start({}, limits);
+  Peer& a = connect();
+  Peer& b = connect();  // on the same topics, unthrottled: loses nothing
+  for (int t = 0; t < 5; ++t) {
+    a.ws.send(subscribe("/big/" + std::to_string(t), "q", std::nullopt, 100, 100));
+    b.ws.send(subscribe("/big/" + std::to_string(t)));
+  }
+  ASSERT_TRUE(until([&] {
+    for (int t = 0; t < 5; ++t)
+      if (broker->subscribers("/big/" + std::to_string(t)) != 2) return false;
+    return true;
+  }));
+  // Ten rounds over the five topics: each first message goes out at once, then 45 wait, of
+  // which the connection keeps the newest 12 (rounds 9 and 8, and 7 on topics 3 and 4).
+  for (int r = 0; r < 10; ++r)
+    for (int t = 0; t < 5; ++t)
+      broker->publish("/big/" + std::to_string(t), sized_msg("r", 20000, 100 + 10 * r + t));
+  const std::uint64_t held = broker->stats().pending_bytes;
+  EXPECT_LE(held, 250000u);
+  EXPECT_GT(held, 12 * 20000u);
+  EXPECT_EQ(broker->stats().dropped_by_budget, 33u);
+  ASSERT_EQ(broker->connections().size(), 2u);
+  EXPECT_EQ(broker->connections()[0].pending_bytes, held);  // a's (ids in accept order)
+  EXPECT_EQ(broker->connections()[1].pending_bytes, 0u);
+  ASSERT_TRUE(until([&] {
+    std::size_t n = 0;
+    for (int t = 0; t < 5; ++t) n += a.count("/big/" + std::to_string(t));
+    return n == 5 + 12;
+  }));
+  for (int t = 0; t < 5; ++t) {
+    const std::string topic = "/big/" + std::to_string(t);
+    std::vector<std::string> rounds;
+    for (const std::string& d : a.data(topic)) rounds.push_back(d.substr(2, 1));  // "r1RT..."
+    std::vector<std::string> expected = {"0", "8", "9"};
+    if (t >= 3) expected = {"0", "7", "8", "9"};
+    EXPECT_EQ(rounds, expected) << topic;
+    EXPECT_EQ(b.count(topic), 10u) << topic;
+  }
+  EXPECT_EQ(broker->stats().pending_bytes, 0u);
+}
+
+TEST_F(Broker, PendingBytesAreReleasedWithTheirSubscription) {
+  start();
+  Peer& a = connect();
+  a.ws.send(subscribe("/q", "q", std::nullopt, 10000, 10));
+  a.ws.send(subscribe("/r", "r", std::nullopt, 10000, 10));
+  ASSERT_TRUE(until([&] { return broker->subscribers("/r") == 1; }));
+  for (int i = 0; i < 5; ++i) {
+    broker->publish("/q", sized_msg("q", 1000));
+    broker->publish("/r", sized_msg("r", 1000));
+  }
+  const std::uint64_t both = broker->stats().pending_bytes;
+  EXPECT_GT(both, 8 * 1000u);
+  a.ws.send(unsubscribe("/q"));
+  ASSERT_TRUE(until([&] { return broker->subscribers("/q") == 0; }));
+  EXPECT_EQ(broker->stats().pending_bytes, both / 2);
+  EXPECT_EQ(broker->connections()[0].pending_bytes, both / 2);
+  a.ws.stop();
+  ASSERT_TRUE(until([&] { return broker->stats().connections == 0; }));
+  EXPECT_EQ(broker->stats().pending_bytes, 0u);
+}
+
+// ------------------------------------------------------------------------------- sharing
+
+TEST_F(Broker, AMessageIsEncodedOnceForAllItsSubscribers) {
+  start();
+  std::vector<Peer*> subs;
+  for (int i = 0; i < 4; ++i) subs.push_back(&connect());
+  Peer& pub = connect();
+  // One subscriber throttled: the second message waits in its queue, the same text still.
+  subs[0]->ws.send(subscribe("/fan", "slow", std::nullopt, 50, 10));
+  for (std::size_t i = 1; i < subs.size(); ++i) subs[i]->ws.send(subscribe("/fan"));
+  ASSERT_TRUE(until([&] { return broker->subscribers("/fan") == 4; }));
+  const json big = sized_msg("local", 50000);
+  EXPECT_EQ(broker->publish("/fan", big), 4u);
+  pub.ws.send(publish("/fan", sized_msg("client", 50000)));  // routed to the others alike
+  ASSERT_TRUE(until([&] {
+    for (const Peer* p : subs)
+      if (p->count("/fan") != 2) return false;
+    return true;
+  }));
+  ASSERT_EQ(subs[0]->raw.size(), 2u);
+  for (const Peer* p : subs) EXPECT_EQ(p->raw, subs[0]->raw);  // the very same text
+  EXPECT_EQ(subs[0]->msgs("/fan")[0], big);
+  EXPECT_TRUE(pub.got.empty());
+  // Two texts encoded, however many subscribers they went to.
+  EXPECT_EQ(broker->stats().encoded, 2u);
+  EXPECT_EQ(broker->stats().encoded_bytes, subs[0]->raw[0].size() + subs[0]->raw[1].size());
+  EXPECT_EQ(broker->stats().delivered, 8u);
+}
+
+// ------------------------------------------------------------------------------- reserved
+
+TEST_F(Broker, ReservedTopicsRefuseClientAdvertiseAndPublish) {
+  start();
+  broker->advertise("/R1/odom", kOdometryType, Publishers::local_only);
+  broker->advertise("/R1/odom", kOdometryType);  // a reservation is for good
+  broker->listen("/R1/cmd_vel", kTwistType);
+  EXPECT_THROW(broker->listen("/R1/odom", kOdometryType), std::invalid_argument);
+  EXPECT_THROW(broker->advertise("/R1/cmd_vel", kTwistType, Publishers::local_only),
+               std::invalid_argument);
+  Peer& spoofer = connect();
+  Peer& agent = connect();
+  agent.ws.send(subscribe("/R1/odom", "o", "nav_msgs/Odometry"));  // subscribing is fine
+  agent.ws.send(advertise("/robocoop/swarm", "std_msgs/String"));
+  agent.ws.send(subscribe("/robocoop/swarm"));
+  ASSERT_TRUE(until([&] {
+    return broker->subscribers("/R1/odom") == 1 && broker->subscribers("/robocoop/swarm") == 1;
+  }));
+
+  OdometryMessage odom;
+  odom.stamp = 99.0;
+  odom.pose = {4.0, 4.0, 0.0};
+  spoofer.ws.send(advertise("/R1/odom", "nav_msgs/msg/Odometry", "adv"));
+  Publish p{"/R1/odom", encode_odometry(odom, RosVersion::ros2), "pub"};
+  spoofer.ws.send(encode(p));
+  spoofer.ws.send(publish("/R1/cmd_vel", encode_twist({0.1, 0.0})));  // its own robot's: fine
+  ASSERT_TRUE(until([&] { return spoofer.statuses().size() == 2; }));
+  EXPECT_EQ(spoofer.statuses()[0]["id"], "adv");
+  EXPECT_EQ(spoofer.statuses()[1]["id"], "pub");
+  for (const json& st : spoofer.statuses()) {
+    EXPECT_EQ(st["level"], "error");
+    EXPECT_NE(st["msg"].get<std::string>().find("/R1/odom"), std::string::npos) << st;
+  }
+  EXPECT_EQ(broker->stats().refused, 2u);
+  EXPECT_EQ(broker->connections()[0].advertisements, 0u);
+  // The swarm topic stays the clients'.
+  spoofer.ws.send(advertise("/robocoop/swarm", "std_msgs/String"));
+  spoofer.ws.send(publish("/robocoop/swarm", text_msg("hello")));
+  ASSERT_TRUE(until([&] { return agent.count("/robocoop/swarm") == 1; }));
+  // The spoofed odometry went nowhere: the agent has only the simulation's.
+  ASSERT_TRUE(settle(agent, "/R1/odom"));
+  EXPECT_EQ(agent.count("/R1/odom"), 1u);
+  EXPECT_TRUE(agent.statuses().empty());
+  EXPECT_TRUE(broker->take("/R1/odom").empty());
+  EXPECT_TRUE(broker->take_latest("/R1/cmd_vel"));
+  EXPECT_EQ(broker->stats().routed, 2u);  // the command and the swarm message
+  EXPECT_EQ(broker->stats().refused, 2u);
 }
 
 // ----------------------------------------------------------------------------------- types

@@ -16,6 +16,7 @@
 #include <utility>
 #include <variant>
 
+#include "robocoop/environment/connectors/frame_decoding.hpp"
 #include "robocoop/environment/connectors/rosbridge_protocol.hpp"
 #include "robocoop/environment/connectors/websocket_server.hpp"
 
@@ -25,15 +26,14 @@ namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-using SharedText = std::shared_ptr<const std::string>;
 
 std::string dump(const json& j) {
   // `replace`: never throw on a string holding invalid UTF-8.
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-// The frame every subscriber of `topic` receives; built by hand so the msg is not copied into a
-// Publish first. No id: rosbridge's outgoing publishes carry none.
+// The frame every subscriber of `topic` receives, so one text serves them all; built by hand so
+// the msg is not copied into a Publish first. No id: rosbridge's outgoing publishes carry none.
 std::string publish_text(std::string_view topic, const json& msg) {
   std::string out = R"({"op":"publish","topic":)";
   out += dump(json(std::string(topic)));
@@ -96,8 +96,13 @@ bool known_unsupported_op(std::string_view op) {
 
 // The id of a frame that failed to decode, so its status error can carry it (spec §1). Only
 // worth a second parse when the JSON itself was fine (a field had the wrong type).
+// A second parse runs on the owner's thread (the first ran on the io thread): only for frames
+// small enough to parse in a fraction of a millisecond; a big one gets its error without an id.
+constexpr std::size_t kMaxReparseBytes = 16 * 1024;
+
 std::optional<std::string> salvage_id(std::string_view text, const std::string& reason) {
-  if (reason.starts_with("malformed JSON") || reason.starts_with("JSON text of")) {
+  if (reason.starts_with("malformed JSON") || reason.starts_with("JSON text of") ||
+      text.size() > kMaxReparseBytes) {
     return std::nullopt;
   }
   const Decoded<json> parsed = parse_json(text);
@@ -125,6 +130,12 @@ struct RosbridgeBroker::Impl {
     bool typed = false;  // holds a reference on the topic's type
   };
 
+  // A message held back by throttle_rate.
+  struct Held {
+    SharedText text;
+    std::uint64_t seq = 0;  // arrival order over the broker: the connection budget drops oldest
+  };
+
   // A connection's subscription to a topic: its ids merged as the spec says ("the lowest
   // throttle_rate ... and highest queue_length").
   struct Subscription {
@@ -132,7 +143,14 @@ struct RosbridgeBroker::Impl {
     std::int64_t throttle_ms = 0;
     std::size_t queue_length = 0;
     std::optional<Clock::time_point> last_sent;
-    std::deque<SharedText> pending;  // held back by throttle_rate, at most queue_length
+    std::deque<Held> pending;  // at most queue_length, and the byte budgets
+    std::size_t pending_bytes = 0;
+  };
+
+  // A client message waiting for take().
+  struct Received {
+    json msg;
+    std::size_t bytes = 0;  // its frame's text
   };
 
   struct Topic {
@@ -140,10 +158,12 @@ struct RosbridgeBroker::Impl {
     bool local_typed = false;
     bool local_advertised = false;
     bool listened = false;
+    bool reserved = false;      // Publishers::local_only
     std::size_t type_refs = 0;  // client declarations holding `type` (advertise, typed subscribe)
     std::size_t advertisers = 0;
     std::map<ConnectionId, Subscription> subscriptions;
-    std::deque<json> inbox;  // client messages for take(), when listened
+    std::deque<Received> inbox;  // client messages for take(), when listened
+    std::size_t inbox_bytes = 0;
   };
 
   struct Connection {
@@ -155,6 +175,7 @@ struct RosbridgeBroker::Impl {
     bool closing = false;  // close() requested: ignore what it still sends
     std::set<std::string, std::less<>> subscribed;
     std::set<std::string, std::less<>> advertised;
+    std::size_t pending_bytes = 0;  // over all its subscriptions
   };
 
   using Topics = std::map<std::string, Topic, std::less<>>;
@@ -163,12 +184,20 @@ struct RosbridgeBroker::Impl {
   BrokerLimits limits;
   Topics topics;
   std::map<ConnectionId, Connection> conns;
-  // Subscriptions with pending messages, visited by poll(); empty when idle.
-  std::set<std::pair<ConnectionId, std::string>> waiting;
+  // Subscriptions with pending messages, visited by poll(); empty when idle. Ordered by
+  // connection, so that one connection's are found together for its byte budget. A
+  // subscription leaves it before it is erased (remove_subscription), so the pointer holds.
+  std::map<std::pair<ConnectionId, std::string>, Subscription*> waiting;
+  std::uint64_t next_seq = 0;
+  std::size_t pending_total = 0;  // bytes, over every subscription
+  std::size_t local_total = 0;    // bytes, over every inbox
   BrokerStats counters;
 
   Impl(std::string host, std::uint16_t port, LinkLimits link, BrokerLimits broker)
-      : server(std::move(host), port, link), limits(broker) {}
+      : server(std::move(host), port, link), limits(broker) {
+    // Frames are parsed on the server's io thread, not the simulation's (frame_decoding.hpp).
+    server.set_frame_hook(decode_frames_on_arrival(true));  // ids and set_level read the text
+  }
 
   // --- Types ---------------------------------------------------------------------------------
 
@@ -215,7 +244,7 @@ struct RosbridgeBroker::Impl {
     ++counters.status_sent;
   }
 
-  void send_publish(ConnectionId id, Subscription& s, std::string text, Clock::time_point now) {
+  void send_publish(ConnectionId id, Subscription& s, SharedText text, Clock::time_point now) {
     server.send(id, std::move(text));
     s.last_sent = now;
     ++counters.delivered;
@@ -226,13 +255,57 @@ struct RosbridgeBroker::Impl {
            now - *s.last_sent >= std::chrono::milliseconds(s.throttle_ms);
   }
 
+  // Takes a subscription's oldest pending message off, and its bytes off the counts.
+  SharedText pop_pending(ConnectionId id, Subscription& s) {
+    SharedText text = std::move(s.pending.front().text);
+    s.pending.pop_front();
+    const std::size_t n = text->size();
+    s.pending_bytes -= n;
+    pending_total -= n;
+    const auto c = conns.find(id);
+    if (c != conns.end()) c->second.pending_bytes -= n;
+    return text;
+  }
+
+  // Queues `text` on a subscription and enforces the byte budgets (BrokerLimits): the oldest
+  // pending go first, the message just queued never.
+  void hold(const std::string& topic, ConnectionId id, Subscription& s, const SharedText& text) {
+    const std::size_t n = text->size();
+    s.pending.push_back({text, next_seq++});
+    s.pending_bytes += n;
+    pending_total += n;
+    waiting.emplace(std::pair(id, topic), &s);
+    while (s.pending_bytes > limits.max_pending_bytes_per_subscription && s.pending.size() > 1) {
+      pop_pending(id, s);
+      ++counters.dropped_by_budget;
+    }
+    const auto c = conns.find(id);
+    if (c == conns.end()) return;
+    c->second.pending_bytes += n;
+    while (c->second.pending_bytes > limits.max_pending_bytes_per_connection) {
+      // The connection's oldest pending message: the oldest front of its waiting subscriptions.
+      // At most max_topics_per_connection of them, and only visited once over budget.
+      auto oldest = waiting.end();
+      for (auto w = waiting.lower_bound(std::pair(id, std::string()));
+           w != waiting.end() && w->first.first == id; ++w) {
+        const Subscription& o = *w->second;
+        if (o.pending.empty() || (&o == &s && o.pending.size() == 1)) continue;
+        if (oldest == waiting.end() || o.pending.front().seq < oldest->second->pending.front().seq)
+          oldest = w;
+      }
+      if (oldest == waiting.end()) break;  // only the message just queued is left
+      pop_pending(id, *oldest->second);
+      ++counters.dropped_by_budget;
+      if (oldest->second->pending.empty()) waiting.erase(oldest);
+    }
+  }
+
   // One publish to one subscription, as rosbridge_library's subscription_modifiers.py does:
   // without queue_length, a message arriving sooner than throttle_rate after the last one sent
   // is dropped; with it, messages wait in a queue of that length (oldest dropped when full) and
-  // leave it one per throttle_rate, from poll(). `shared` is made on first need so that every
-  // queue holds the same copy.
-  bool deliver(const std::string& topic, ConnectionId id, Subscription& s, const std::string& text,
-               SharedText& shared, Clock::time_point now) {
+  // leave it one per throttle_rate, from poll(). Every queue and link holds the same `text`.
+  bool deliver(const std::string& topic, ConnectionId id, Subscription& s, const SharedText& text,
+               Clock::time_point now) {
     if (s.queue_length == 0 || (s.pending.empty() && due(s, now))) {
       if (!due(s, now)) {
         ++counters.dropped_by_throttle;
@@ -241,45 +314,37 @@ struct RosbridgeBroker::Impl {
       send_publish(id, s, text, now);
       return true;
     }
-    if (!shared) shared = std::make_shared<const std::string>(text);
     if (s.pending.size() >= s.queue_length) {
-      s.pending.pop_front();
+      pop_pending(id, s);
       ++counters.dropped_by_throttle;
     }
-    s.pending.push_back(shared);
-    waiting.emplace(id, topic);
+    hold(topic, id, s, text);
     return true;
   }
 
-  std::size_t fan_out(Topics::iterator it, const std::string& text, Clock::time_point now) {
-    SharedText shared;
+  // Sends `text` (a publish frame) to the topic's subscribers: one copy for them all.
+  std::size_t fan_out(Topics::iterator it, std::string text, Clock::time_point now) {
+    const SharedText shared = std::make_shared<const std::string>(std::move(text));
+    ++counters.encoded;
+    counters.encoded_bytes += shared->size();
     std::size_t n = 0;
     for (auto& [id, s] : it->second.subscriptions) {
-      n += deliver(it->first, id, s, text, shared, now) ? 1 : 0;
+      n += deliver(it->first, id, s, shared, now) ? 1 : 0;
     }
     return n;
   }
 
   void flush(Clock::time_point now) {
     for (auto w = waiting.begin(); w != waiting.end();) {
-      Subscription* s = find_subscription(w->second, w->first);
-      if (s != nullptr && !s->pending.empty() && due(*s, now)) {
-        send_publish(w->first, *s, *s->pending.front(), now);
-        s->pending.pop_front();
-      }
-      if (s == nullptr || s->pending.empty()) {
+      Subscription& s = *w->second;
+      const ConnectionId id = w->first.first;
+      if (!s.pending.empty() && due(s, now)) send_publish(id, s, pop_pending(id, s), now);
+      if (s.pending.empty()) {
         w = waiting.erase(w);
       } else {
         ++w;
       }
     }
-  }
-
-  Subscription* find_subscription(std::string_view topic, ConnectionId id) {
-    const auto t = topics.find(topic);
-    if (t == topics.end()) return nullptr;
-    const auto s = t->second.subscriptions.find(id);
-    return s == t->second.subscriptions.end() ? nullptr : &s->second;
   }
 
   // Merges a subscription's ids (spec §3.2.4) and trims its queue to the new length.
@@ -292,10 +357,31 @@ struct RosbridgeBroker::Impl {
     }
     if (s.ids.empty()) s.throttle_ms = 0;
     while (s.pending.size() > s.queue_length) {
-      s.pending.pop_front();
+      pop_pending(id, s);
       ++counters.dropped_by_throttle;
     }
-    if (s.pending.empty()) waiting.erase({id, topic});
+    if (s.pending.empty()) waiting.erase(std::pair(id, topic));
+  }
+
+  // A client message on a listened topic, kept for take() within the local queue's limits.
+  void queue_local(Topic& t, json msg, std::size_t bytes) {
+    if (t.inbox.size() >= limits.local_queue) drop_local(t);
+    t.inbox.push_back({std::move(msg), bytes});
+    t.inbox_bytes += bytes;
+    local_total += bytes;
+    ++counters.received_local;
+    while (t.inbox_bytes > limits.max_local_queue_bytes && t.inbox.size() > 1) drop_local(t);
+  }
+  void drop_local(Topic& t) {
+    t.inbox_bytes -= t.inbox.front().bytes;
+    local_total -= t.inbox.front().bytes;
+    t.inbox.pop_front();
+    ++counters.dropped_local;
+  }
+  void clear_local(Topic& t) {
+    local_total -= t.inbox_bytes;
+    t.inbox_bytes = 0;
+    t.inbox.clear();
   }
 
   // --- Connections ---------------------------------------------------------------------------
@@ -306,7 +392,10 @@ struct RosbridgeBroker::Impl {
     for (const auto& entry : s->second.ids) {
       if (entry.second.typed) release_type(it->second);
     }
-    waiting.erase({id, it->first});
+    pending_total -= s->second.pending_bytes;
+    const auto c = conns.find(id);
+    if (c != conns.end()) c->second.pending_bytes -= s->second.pending_bytes;
+    waiting.erase(std::pair(id, it->first));
     it->second.subscriptions.erase(s);
   }
 
@@ -360,6 +449,17 @@ struct RosbridgeBroker::Impl {
     return true;
   }
 
+  // A client may not publish on the local side's reserved topics (Publishers::local_only).
+  bool refuse_reserved(ConnectionId id, Connection& c, std::string_view op, Topics::iterator it,
+                       const std::optional<std::string>& op_id) {
+    if (it == topics.end() || !it->second.reserved) return false;
+    refuse(id, c,
+           std::string(op) + " " + printable(it->first) +
+               ": topic is published by this server only",
+           op_id);
+    return true;
+  }
+
   bool topic_budget_spent(const Connection& c) const {
     return c.subscribed.size() + c.advertised.size() >= limits.max_topics_per_connection;
   }
@@ -371,6 +471,7 @@ struct RosbridgeBroker::Impl {
     c.bad_in_a_row = 0;
     const std::string type = normalised(a.type);
     auto it = topics.find(a.topic);
+    if (refuse_reserved(id, c, "advertise", it, a.id)) return;
     if (c.advertised.contains(a.topic)) {
       // Already registered as a publisher (its type held): only the type is checked again.
       if (it != topics.end() && !it->second.type.empty() && it->second.type != type) {
@@ -421,23 +522,18 @@ struct RosbridgeBroker::Impl {
   // Spec §3.2.3 drops a publish on a topic that does not exist; rosbridge_server itself
   // advertises it on the fly, and so does this broker, in effect: it is routed to whoever
   // listens (possibly nobody). The msg is not checked against the topic's type: the receiver
-  // decodes it.
-  void on_publish(ConnectionId id, Connection& c, Publish& p, Clock::time_point now) {
+  // decodes it. `bytes`: the frame's text, what it counts in the local queue.
+  void on_publish(ConnectionId id, Connection& c, Publish& p, std::size_t bytes,
+                  Clock::time_point now) {
     if (topic_too_long(id, c, p.topic, p.id)) return;
     c.bad_in_a_row = 0;
-    ++counters.routed;
     const auto it = topics.find(p.topic);
+    if (refuse_reserved(id, c, "publish", it, p.id)) return;
+    ++counters.routed;
     if (it == topics.end()) return;
     Topic& t = it->second;
     if (!t.subscriptions.empty()) fan_out(it, publish_text(p.topic, p.msg), now);
-    if (t.listened) {
-      if (t.inbox.size() >= limits.local_queue) {
-        t.inbox.pop_front();
-        ++counters.dropped_local;
-      }
-      t.inbox.push_back(std::move(p.msg));
-      ++counters.received_local;
-    }
+    if (t.listened) queue_local(t, std::move(p.msg), bytes);
   }
 
   void on_subscribe(ConnectionId id, Connection& c, Subscribe& s) {
@@ -522,7 +618,9 @@ struct RosbridgeBroker::Impl {
   // ros1 spec §3.2.1: "If a bad string is specified, the message is dropped."
   void on_set_level(ConnectionId id, Connection& c, std::string_view text,
                     const std::optional<std::string>& op_id) {
-    const Decoded<json> parsed = parse_json(text);
+    // A set_level op is a few dozen bytes; a big one is not parsed again here (a bad frame).
+    const Decoded<json> parsed =
+        text.size() <= kMaxReparseBytes ? parse_json(text) : Decoded<json>{DecodeError{"set_level frame too large"}};
     const json* root = std::get_if<json>(&parsed);
     const json* level = nullptr;
     if (root != nullptr && root->is_object()) {
@@ -547,11 +645,12 @@ struct RosbridgeBroker::Impl {
     bad_frame(id, c, "set_level: field 'level' must be one of none, error, warning, info", op_id);
   }
 
-  void on_message(ConnectionId id, std::string_view text, Clock::time_point now) {
+  void on_message(ConnectionId id, Incoming& in, Clock::time_point now) {
     const auto found = conns.find(id);
     if (found == conns.end() || found->second.closing) return;
     Connection& c = found->second;
-    Frame frame = decode_frame(text);
+    Frame frame = frame_of(in);
+    const std::string_view text = in.text;
     if (auto* e = std::get_if<DecodeError>(&frame)) {
       bad_frame(id, c, e->reason, salvage_id(text, e->reason));
     } else if (auto* a = std::get_if<Advertise>(&frame)) {
@@ -559,7 +658,7 @@ struct RosbridgeBroker::Impl {
     } else if (auto* u = std::get_if<Unadvertise>(&frame)) {
       on_unadvertise(id, c, *u);
     } else if (auto* p = std::get_if<Publish>(&frame)) {
-      on_publish(id, c, *p, now);
+      on_publish(id, c, *p, text.size(), now);
     } else if (auto* s = std::get_if<Subscribe>(&frame)) {
       on_subscribe(id, c, *s);
     } else if (auto* us = std::get_if<Unsubscribe>(&frame)) {
@@ -601,8 +700,17 @@ std::uint16_t RosbridgeBroker::port() const {
   return impl_->server.port();
 }
 
-void RosbridgeBroker::advertise(std::string_view topic, std::string_view type) {
-  impl_->declare_local(topic, type).local_advertised = true;
+void RosbridgeBroker::advertise(std::string_view topic, std::string_view type,
+                                Publishers publishers) {
+  const bool reserve = publishers == Publishers::local_only;
+  const auto it = impl_->topics.find(topic);
+  if (reserve && it != impl_->topics.end() && it->second.listened) {
+    throw std::invalid_argument("rosbridge broker: " + printable(topic) +
+                                " is listened to: it cannot be reserved");
+  }
+  Impl::Topic& t = impl_->declare_local(topic, type);
+  t.local_advertised = true;
+  t.reserved = t.reserved || reserve;
 }
 
 std::size_t RosbridgeBroker::publish(std::string_view topic, const nlohmann::json& msg) {
@@ -617,25 +725,29 @@ std::size_t RosbridgeBroker::publish(std::string_view topic, const nlohmann::jso
 }
 
 void RosbridgeBroker::listen(std::string_view topic, std::string_view type) {
+  const auto it = impl_->topics.find(topic);
+  if (it != impl_->topics.end() && it->second.reserved) {
+    throw std::invalid_argument("rosbridge broker: " + printable(topic) +
+                                " is reserved: clients cannot publish on it");
+  }
   impl_->declare_local(topic, type).listened = true;
 }
 
 std::vector<nlohmann::json> RosbridgeBroker::take(std::string_view topic) {
   const auto it = impl_->topics.find(topic);
   if (it == impl_->topics.end() || it->second.inbox.empty()) return {};
-  std::deque<json>& inbox = it->second.inbox;
-  std::vector<json> out(std::make_move_iterator(inbox.begin()),
-                        std::make_move_iterator(inbox.end()));
-  inbox.clear();
+  std::vector<json> out;
+  out.reserve(it->second.inbox.size());
+  for (Impl::Received& r : it->second.inbox) out.push_back(std::move(r.msg));
+  impl_->clear_local(it->second);
   return out;
 }
 
 std::optional<nlohmann::json> RosbridgeBroker::take_latest(std::string_view topic) {
   const auto it = impl_->topics.find(topic);
   if (it == impl_->topics.end() || it->second.inbox.empty()) return std::nullopt;
-  std::deque<json>& inbox = it->second.inbox;
-  json latest = std::move(inbox.back());
-  inbox.clear();
+  json latest = std::move(it->second.inbox.back().msg);
+  impl_->clear_local(it->second);
   return latest;
 }
 
@@ -654,7 +766,7 @@ void RosbridgeBroker::poll() {
         impl_->drop(item.connection);
         break;
       case Incoming::Kind::message:
-        impl_->on_message(item.connection, item.text, now);
+        impl_->on_message(item.connection, item, now);
         break;
     }
   }
@@ -678,6 +790,8 @@ std::string RosbridgeBroker::topic_type(std::string_view topic) const {
 BrokerStats RosbridgeBroker::stats() const {
   BrokerStats out = impl_->counters;
   out.connections = impl_->conns.size();
+  out.pending_bytes = impl_->pending_total;
+  out.local_bytes = impl_->local_total;
   out.link = impl_->server.stats();
   return out;
 }
@@ -687,7 +801,7 @@ std::vector<BrokerConnectionStats> RosbridgeBroker::connections() const {
   out.reserve(impl_->conns.size());
   for (const auto& [id, c] : impl_->conns) {
     out.push_back({id, c.peer, c.bad_frames, c.bad_in_a_row, c.unsupported, c.subscribed.size(),
-                   c.advertised.size()});
+                   c.advertised.size(), c.pending_bytes});
   }
   return out;
 }

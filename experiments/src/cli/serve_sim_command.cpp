@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <stdexcept>
 #include <thread>
 
 #include "../fleet.hpp"
@@ -29,6 +30,10 @@ constexpr double kLinger = 1.0;  // simulated s after the stop condition first h
 // message may wait before it is routed (docs/PERFORMANCE.md, the connector's round trip).
 constexpr double kPollPeriod = 0.0002;
 constexpr double kMaxLag = 0.1;  // wall s behind the pace before serve-sim gives up catching up
+// Wall s an agent may answer late (beyond the next control step) before its body times its
+// command out: its blocks take a few ms, and a loaded machine's scheduler can hold a process for
+// a few of its 4 ms ticks. A --speed that leaves less is refused.
+constexpr double kMinLateAnswer = 0.02;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -39,7 +44,7 @@ struct Exposed {
   cn::ConnectorConfig config;
   cn::RobotTopics topics;
   behaviours::Twist command;
-  double command_at = -std::numeric_limits<double>::infinity();  // wall s, since the start
+  double command_at = -std::numeric_limits<double>::infinity();  // simulated s
   std::uint64_t bad_commands = 0;
 };
 
@@ -72,10 +77,10 @@ int serve_sim_command(const ServeSimArgs& args) {
           "'" + args.listen + "' is not HOST:PORT (e.g. 127.0.0.1:9090; port 0: any free one)");
     host = args.listen.substr(0, colon);
     port = static_cast<std::uint16_t>(p);
-    // An agent's watchdog counts wall-clock time between odometry messages: they must come
-    // well within its timeout, or every robot would stop at every step.
     for (std::size_t i = 0; i < sc.agents.size(); ++i) {
       const double timeout = connector_of(sc, i).timeout;
+      // An agent's watchdog counts wall-clock time between odometry messages: they must come
+      // well within its timeout, or every robot would stop at every step.
       if (sc.timing.control_dt / args.speed > 0.5 * timeout)
         throw InputError({"--speed", 1, 1},
                          "at --speed " + std::to_string(args.speed) + " odometry comes every " +
@@ -83,6 +88,21 @@ int serve_sim_command(const ServeSimArgs& args) {
                              " s of wall clock, too slow for robot " + sc.agents[i].id +
                              "'s watchdog (connector.timeout " + std::to_string(timeout) +
                              " s): raise --speed or the timeout");
+      // A body times its commands out in simulated time (below), so that a silent agent's robot
+      // drives on for at most `timeout` of the world's time whatever --speed, as a real base
+      // controller does in its own. Its agent answers in wall time, though: with one command
+      // per control step, a command later than (timeout - control_dt) / speed s of wall clock
+      // stops the robot. Robots stay safe either way; this keeps them from stopping at every
+      // hiccup of a busy machine (--speed 3 and the default 0.3 s leave 93 ms).
+      const double late = (timeout - sc.timing.control_dt) / args.speed;
+      if (late < kMinLateAnswer)
+        throw InputError({"--speed", 1, 1},
+                         "at --speed " + std::to_string(args.speed) + " robot " + sc.agents[i].id +
+                             " stops when its agent answers " + std::to_string(late) +
+                             " s of wall clock late (connector.timeout " + std::to_string(timeout) +
+                             " s of simulated time, less a control period), under the " +
+                             std::to_string(kMinLateAnswer) +
+                             " s a busy machine needs: lower --speed or raise the timeout");
     }
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
@@ -91,8 +111,16 @@ int serve_sim_command(const ServeSimArgs& args) {
 
   environment::Simulator sim(sc.world, bodies_of(sc), sc.radio, sc.seed, sc.timing.physics_dt);
   cn::LinkLimits limits;
-  limits.max_frame_bytes = sc.families.front().connector.max_frame_bytes;
-  limits.max_queue = sc.families.front().connector.max_queue;
+  // One server carries every robot's traffic: the most generous of their limits.
+  if (!sc.agents.empty()) {
+    limits.max_frame_bytes = 0;
+    limits.max_queue = 0;
+  }
+  for (std::size_t i = 0; i < sc.agents.size(); ++i) {
+    const cn::ConnectorConfig c = connector_of(sc, i);
+    limits.max_frame_bytes = std::max(limits.max_frame_bytes, c.max_frame_bytes);
+    limits.max_queue = std::max(limits.max_queue, c.max_queue);
+  }
   // Every robot's agent, and as many observers again (roslibjs clients, recorders).
   limits.max_connections = std::max<std::size_t>(limits.max_connections, 2 * sc.agents.size() + 16);
   std::unique_ptr<cn::RosbridgeBroker> broker;
@@ -104,16 +132,25 @@ int serve_sim_command(const ServeSimArgs& args) {
   }
 
   std::vector<Exposed> exposed(sc.agents.size());
-  for (std::size_t i = 0; i < sc.agents.size(); ++i) {
-    Exposed& e = exposed[i];
-    e.config = connector_of(sc, i);
-    e.topics = connector_topics(sc, i);
-    broker->advertise(e.topics.odom, cn::ros_type(cn::kOdometryType, e.config.ros));
-    broker->advertise(e.topics.scan, cn::ros_type(cn::kLaserScanType, e.config.ros));
-    broker->advertise(e.topics.compass, cn::ros_type(cn::kFloat64Type, e.config.ros));
-    for (const std::string& bearing : e.topics.bearings)
-      broker->advertise(bearing, cn::ros_type(cn::kFloat64Type, e.config.ros));
-    broker->listen(e.topics.cmd_vel, cn::command_type(e.config));
+  try {
+    for (std::size_t i = 0; i < sc.agents.size(); ++i) {
+      Exposed& e = exposed[i];
+      e.config = connector_of(sc, i);
+      e.topics = connector_topics(sc, i);
+      // What a body measures is the simulation's alone: no client may publish a robot's
+      // odometry (or scan, compass, bearings) and mislead its agent.
+      const auto own = cn::Publishers::local_only;
+      broker->advertise(e.topics.odom, cn::ros_type(cn::kOdometryType, e.config.ros), own);
+      broker->advertise(e.topics.scan, cn::ros_type(cn::kLaserScanType, e.config.ros), own);
+      broker->advertise(e.topics.compass, cn::ros_type(cn::kFloat64Type, e.config.ros), own);
+      for (const std::string& bearing : e.topics.bearings)
+        broker->advertise(bearing, cn::ros_type(cn::kFloat64Type, e.config.ros), own);
+      broker->listen(e.topics.cmd_vel, cn::command_type(e.config));
+    }
+  } catch (const std::invalid_argument& e) {
+    // `check` refuses topics robots share; this is in case a topic slipped past it.
+    std::cerr << args.scenario << ":1:1: error: " << e.what() << "\n";
+    return 2;
   }
   std::cout << "serve-sim: " << sc.name << ", " << sc.agents.size() << " robots, listening on ws://"
             << host << ":" << broker->port() << std::endl;
@@ -125,6 +162,12 @@ int serve_sim_command(const ServeSimArgs& args) {
   std::size_t with_goal = 0, reached_count = 0, collisions = 0;
   for (const AgentSpec& a : sc.agents) with_goal += a.goal ? 1 : 0;
   double min_separation = std::numeric_limits<double>::infinity();
+  // Catching up packs simulated time into wall time no agent can answer in, and commands time
+  // out in simulated time: a backlog worth more than half a command's life (less two control
+  // periods) is dropped rather than raced through, or every robot would stop.
+  double max_lag = kMaxLag;
+  for (const Exposed& e : exposed)
+    max_lag = std::min(max_lag, 0.5 * std::max(e.config.timeout - 2.0 * sc.timing.control_dt, 0.0) / speed);
   Clock::time_point t0 = Clock::now();
   bool stop_condition = false;
   double stopped_at = sc.duration;
@@ -137,12 +180,11 @@ int serve_sim_command(const ServeSimArgs& args) {
       const double ahead = t / speed - seconds_since(t0);
       // Far behind (a stalled machine): carry on from now rather than race through the backlog
       // with commands the agents gave for another time.
-      if (ahead < -kMaxLag)
+      if (ahead < -max_lag)
         t0 += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(-ahead));
       if (ahead <= 0.0) break;
       std::this_thread::sleep_for(std::chrono::duration<double>(std::min(ahead, kPollPeriod)));
     }
-    const double wall = seconds_since(t0);
     if (k % sc.timing.control_steps == 0) {
       for (std::size_t i = 0; i < sc.agents.size(); ++i) {
         Exposed& e = exposed[i];
@@ -167,12 +209,15 @@ int serve_sim_command(const ServeSimArgs& args) {
             ++e.bad_commands;
             continue;
           }
-          e.command = *command;
-          e.command_at = wall;
+          // A body cannot go beyond its limits, whatever a client asks (a huge but finite
+          // command would throw the simulation far off its world).
+          e.command = {std::clamp(command->v, -f.robot.limits.v_max, f.robot.limits.v_max),
+                       std::clamp(command->w, -f.robot.limits.w_max, f.robot.limits.w_max)};
+          e.command_at = t;
         }
         // A silent agent's body stays still: its last command holds only for the watchdog's
-        // period (wall clock), as a real robot's base controller would time it out.
-        const bool fresh = wall - e.command_at <= e.config.timeout;
+        // period, in simulated time (the body's own clock, as a real base controller's).
+        const bool fresh = t - e.command_at <= e.config.timeout;
         sim.io(i).write(fresh ? e.command : behaviours::Twist{});
       }
     }
