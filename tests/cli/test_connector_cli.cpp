@@ -1,14 +1,17 @@
 // End to end through the connector (docs/connector.md): `robocoop serve-sim` simulates the
 // bodies behind a rosbridge v2 server on loopback, one `robocoop agent` process per robot runs
 // its blocks; the robots arrive without collision; a killed agent's robot stops within the
-// watchdog's period and, its agent restarted, arrives.
+// watchdog's period and, its agent restarted, arrives. Against a fake robot of the test's own:
+// the agent on an epoch clock, its own watchdog, and a body clock that restarts.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -19,6 +22,7 @@
 #include <variant>
 #include <vector>
 
+#include "process_support.hpp"
 #include "robocoop/environment/connectors/rosbridge_protocol.hpp"
 #include "robocoop/environment/connectors/websocket_client.hpp"
 #include "robocoop/environment/connectors/websocket_server.hpp"
@@ -32,87 +36,10 @@ using namespace std::chrono_literals;
 const std::string kScenario =
     std::string(ROBOCOOP_SOURCE_DIR) + "/experiments/scenarios/connector-swap.yaml";
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("robocoop_connector_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// A child process running the robocoop binary, its output to a file.
-class Process {
- public:
-  Process(const std::vector<std::string>& args, fs::path log) : log_(std::move(log)) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      std::FILE* out = std::fopen(log_.c_str(), "w");
-      if (out) {
-        ::dup2(::fileno(out), 1);
-        ::dup2(::fileno(out), 2);
-      }
-      std::vector<char*> argv;
-      std::string binary = ROBOCOOP_BINARY;
-      argv.push_back(binary.data());
-      std::vector<std::string> copy = args;
-      for (std::string& a : copy) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(binary.c_str(), argv.data());
-      ::_exit(127);
-    }
-  }
-  ~Process() {
-    if (pid_ > 0 && !status_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  Process(const Process&) = delete;
-  Process& operator=(const Process&) = delete;
-
-  // The exit status, waiting at most `limit`; nullopt if it is still running.
-  std::optional<int> wait(std::chrono::duration<double> limit) {
-    const auto until = std::chrono::steady_clock::now() + limit;
-    while (!status_) {
-      int raw = 0;
-      if (::waitpid(pid_, &raw, WNOHANG) == pid_) {
-        status_ = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-        break;
-      }
-      if (std::chrono::steady_clock::now() > until) break;
-      std::this_thread::sleep_for(10ms);
-    }
-    return status_;
-  }
-  void kill_hard() {
-    ::kill(pid_, SIGKILL);
-    wait(5s);
-  }
-  std::string output() const { return read_file(log_); }
-
- private:
-  fs::path log_;
-  pid_t pid_ = -1;
-  std::optional<int> status_;
-};
-
-// serve-sim on a free port: the port it printed.
-std::uint16_t wait_for_port(const Process& p) {
-  const std::regex listening("listening on ws://127\\.0\\.0\\.1:([0-9]+)");
-  for (int k = 0; k < 500; ++k) {
-    std::smatch m;
-    const std::string out = p.output();
-    if (std::regex_search(out, m, listening)) return static_cast<std::uint16_t>(std::stoi(m[1]));
-    std::this_thread::sleep_for(10ms);
-  }
-  return 0;
-}
+fs::path scratch(const std::string& name) { return process_support::scratch("robocoop_connector_", name); }
+using process_support::Process;
+using process_support::read_file;
+using process_support::wait_for_port;
 
 std::vector<std::string> agent_args(const std::string& id, std::uint16_t port) {
   return {"agent", kScenario, "--id", id, "--connect", "ws://127.0.0.1:" + std::to_string(port)};
@@ -283,6 +210,194 @@ TEST(Connector, AnAgentOnARealRobotsClockControlsOncePerOdometry) {
   // One command per odometry, and the stop on connecting.
   EXPECT_GE(commands, 90) << agent.output();
   EXPECT_LE(commands, odometry + 3) << agent.output();
+}
+
+// A stand-in for G1's robot behind its own rosbridge_server, serving one agent: odometry every
+// 20 ms of wall clock while `publishing`, stamped by a clock that runs with the wall clock from
+// `stamp` (ROS time), from a pose that follows the commands received (a unicycle). The body goes
+// on moving by its last command while its odometry is held back, as a real one would.
+class FakeRobot {
+ public:
+  struct Command {
+    double at;  // s of wall clock since the start
+    double v, w;
+  };
+
+  explicit FakeRobot(double stamp) : server_("127.0.0.1", 0) { restart_clock(stamp); }
+  std::uint16_t port() const { return server_.port(); }
+  double elapsed() const { return seconds(Clock::now() - start_); }
+  // From now on the clock reads `stamp`, and runs on.
+  void restart_clock(double stamp) {
+    base_stamp_ = stamp;
+    base_wall_ = elapsed();
+  }
+
+  // Serves until `done()` or for `limit`; true if `done()`.
+  template <typename Done>
+  bool serve(Done done, std::chrono::duration<double> limit) {
+    const auto until = Clock::now() + limit;
+    for (;;) {
+      step();
+      if (done()) return true;
+      if (Clock::now() >= until) return false;
+      std::this_thread::sleep_for(1ms);
+    }
+  }
+  void serve_for(std::chrono::duration<double> d) {
+    serve([] { return false; }, d);
+  }
+  // Serves until a command with |v| above `v` arrives; false after `limit`.
+  bool until_moving(double v, std::chrono::duration<double> limit) {
+    const std::size_t from = commands.size();
+    return serve(
+        [&] {
+          for (std::size_t k = from; k < commands.size(); ++k)
+            if (std::abs(commands[k].v) > v) return true;
+          return false;
+        },
+        limit);
+  }
+
+  bool publishing = true;
+  bool subscribed = false;
+  double first_odometry = -1.0;  // s of wall clock since the start
+  double last_odometry = -1.0;   // the latest sent
+  std::vector<Command> commands;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+  void step() {
+    const double now = elapsed();
+    for (const cn::Incoming& in : server_.drain()) {
+      if (in.kind != cn::Incoming::Kind::message) continue;
+      const cn::Frame f = cn::decode_frame(in.text);
+      if (const auto* s = std::get_if<cn::Subscribe>(&f)) subscribed |= s->topic == "/G1/odom";
+      const auto* p = std::get_if<cn::Publish>(&f);
+      if (!p || p->topic != "/G1/cmd_vel") continue;
+      const auto t = cn::decode_twist(p->msg);
+      if (const auto* twist = std::get_if<robocoop::behaviours::Twist>(&t))
+        commands.push_back({now, twist->v, twist->w});
+    }
+    const double dt = now - moved_at_;
+    moved_at_ = now;
+    if (!commands.empty()) {
+      pose_.x += commands.back().v * std::cos(pose_.theta) * dt;
+      pose_.y += commands.back().v * std::sin(pose_.theta) * dt;
+      pose_.theta += commands.back().w * dt;
+    }
+    if (!publishing || !subscribed || now < next_) return;
+    next_ = std::max(next_ + 0.02, now);
+    cn::OdometryMessage o;
+    o.stamp = base_stamp_ + (now - base_wall_);
+    o.pose = pose_;
+    o.twist = commands.empty() ? robocoop::behaviours::Twist{}
+                               : robocoop::behaviours::Twist{commands.back().v, commands.back().w};
+    cn::Publish msg;
+    msg.topic = "/G1/odom";
+    msg.msg = cn::encode_odometry(o, cn::RosVersion::ros2);
+    const std::string text = cn::encode(msg);
+    for (const cn::ConnectionId c : server_.connections()) server_.send(c, text);
+    if (first_odometry < 0.0) first_odometry = now;
+    last_odometry = now;
+  }
+
+  cn::WebSocketServer server_;
+  Clock::time_point start_ = Clock::now();
+  double base_stamp_ = 0.0, base_wall_ = 0.0;
+  double next_ = 0.0, moved_at_ = 0.0;
+  robocoop::behaviours::Pose2 pose_{3.0, 0.0, 3.14159};  // G1's start on the circle
+};
+
+// What sqlite3 prints for `sql` on `db`.
+std::string query(const fs::path& db, const std::string& sql) {
+  const fs::path result = scratch("query-" + db.filename().string() + ".txt");
+  const std::string cmd = "sqlite3 " + db.string() + " \"" + sql + "\" > " + result.string();
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::string text = read_file(result);
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  return text;
+}
+
+TEST(Connector, TheAgentsOwnWatchdogStopsItsRobotWhenOdometryStopsOnAnOpenLink) {
+  // No serve-sim: the link stays open, the body's odometry stops for 1 s mid-run, and only the
+  // agent's watchdog (timeout 0.3 s) can stop the robot. A 4 s run, then the events it recorded.
+  FakeRobot robot(1734350000.0);
+  const fs::path db = scratch("watchdog.sqlite");
+  fs::remove(db);
+  std::vector<std::string> args = agent_args("G1", robot.port());
+  args.insert(args.end(), {"--db", db.string(), "--set", "duration=4"});
+  Process agent(args, scratch("watchdog.log"));
+  ASSERT_TRUE(robot.until_moving(0.05, 3s)) << agent.output();
+
+  robot.publishing = false;
+  const double stopped = robot.last_odometry;
+  const std::size_t from = robot.commands.size();
+  robot.serve_for(1s);
+  // The first zero command within the timeout, with a margin for the scheduler; nothing but
+  // zero after it, repeated while the odometry is away.
+  std::size_t first_zero = robot.commands.size();
+  for (std::size_t k = from; k < robot.commands.size() && first_zero == robot.commands.size(); ++k)
+    if (robot.commands[k].v == 0.0 && robot.commands[k].w == 0.0) first_zero = k;
+  ASSERT_LT(first_zero, robot.commands.size()) << "no zero command: " << agent.output();
+  EXPECT_LE(robot.commands[first_zero].at - stopped, 0.3 + 0.2) << agent.output();
+  for (std::size_t k = first_zero; k < robot.commands.size(); ++k) {
+    EXPECT_EQ(robot.commands[k].v, 0.0) << k;
+    EXPECT_EQ(robot.commands[k].w, 0.0) << k;
+  }
+  EXPECT_GE(robot.commands.size() - first_zero, 2u) << "the stop is not repeated";
+
+  // The odometry back (its clock ran on meanwhile): the robot commanded again.
+  robot.publishing = true;
+  EXPECT_TRUE(robot.until_moving(0.05, 1.5s)) << agent.output();
+  ASSERT_TRUE(robot.serve([&] { return agent.wait(0s).has_value(); }, 5s)) << agent.output();
+  EXPECT_EQ(agent.wait(0s), 1) << agent.output();  // the duration ran out
+  EXPECT_NE(agent.output().find("duration ran out"), std::string::npos) << agent.output();
+  EXPECT_EQ(query(db,
+                  "SELECT count(*) FROM events WHERE kind = 'connector_timeout' AND "
+                  "agent = 'G1' AND detail LIKE 'no odometry%'"),
+            "1");
+  EXPECT_EQ(query(db, "SELECT count(*) FROM events WHERE kind = 'connector_resumed'"), "1");
+}
+
+TEST(Connector, AnAgentCarriesOnWhenItsRobotsClockRestarts) {
+  // The body's clock restarts from 0 mid-run (a rebooted robot, a restarted bag): the agent
+  // takes it for a new clock after the timeout and commands again, its run clock going on
+  // (poses never back in time) and still counting the 4 s duration.
+  FakeRobot robot(1734350000.0);
+  const fs::path db = scratch("restart.sqlite");
+  fs::remove(db);
+  std::vector<std::string> args = agent_args("G1", robot.port());
+  args.insert(args.end(), {"--db", db.string(), "--set", "duration=4"});
+  Process agent(args, scratch("restart.log"));
+  ASSERT_TRUE(robot.until_moving(0.05, 3s)) << agent.output();
+  robot.restart_clock(0.0);
+  const std::size_t from = robot.commands.size();
+  // Stopped (the old clock stopped), then moving again on the new one.
+  ASSERT_TRUE(robot.serve(
+      [&] {
+        return robot.commands.size() > from && robot.commands.back().v == 0.0 &&
+               robot.commands.back().w == 0.0;
+      },
+      1s))
+      << agent.output();
+  EXPECT_TRUE(robot.until_moving(0.05, 2s)) << agent.output();
+  ASSERT_TRUE(robot.serve([&] { return agent.wait(0s).has_value(); }, 5s)) << agent.output();
+  EXPECT_EQ(agent.wait(0s), 1) << agent.output();
+  const std::string out = agent.output();
+  EXPECT_NE(out.find("connector_clock_reset"), std::string::npos) << out;
+  EXPECT_NE(out.find("duration ran out"), std::string::npos) << out;
+  // 4 s of run clock from the first stamp: about 4 s of wall clock, the restart included.
+  const double run = robot.elapsed() - robot.first_odometry;
+  EXPECT_GT(run, 3.9) << out;
+  EXPECT_LT(run, 6.0) << out;  // and the agent's shutdown, on a busy machine
+  EXPECT_EQ(query(db, "SELECT count(*) FROM events WHERE kind = 'connector_clock_reset'"), "1");
+  EXPECT_EQ(query(db,
+                  "SELECT count(*) FROM poses a JOIN poses b ON b.rowid = a.rowid + 1 "
+                  "WHERE b.t < a.t"),
+            "0");
+  EXPECT_GT(std::stoi(query(db, "SELECT count(*) FROM poses")), 20);
 }
 
 TEST(Connector, BadArgumentsAreRefusedWithStatusTwo) {

@@ -466,6 +466,84 @@ TEST(RosbridgeRobot, LinkDropMakesStaleAndReconnectResendsTheGreeting) {
   EXPECT_DOUBLE_EQ(twist_of(*sent).v, 0.3);
 }
 
+TEST(RosbridgeRobot, AStaleRobotRepeatsTheStopEveryTimeout) {
+  FakeClock clock;
+  FakeBridge bridge;
+  RosbridgeRobot robot(bridge.url(), fast_config(), spec_for("R1", clock));
+  ASSERT_TRUE(connect(robot, bridge));
+  ASSERT_TRUE(feed_odometry(robot, bridge, 5.0, {}));
+  ASSERT_TRUE(command_sent(robot, bridge, {0.5, 0.1}));
+  clock.t += 0.35;
+  robot.poll();
+  ASSERT_TRUE(robot.stale());
+  // Without any write(), a zero command every timeout: once on going stale, then again.
+  for (const std::size_t expected : {2u, 3u, 4u}) {
+    ASSERT_TRUE(eventually([&] {
+      bridge.pull();
+      return bridge.published("/R1/cmd_vel").size() == expected + 1;  // + the stop on connecting
+    })) << expected;
+    EXPECT_EQ(twist_of(bridge.published("/R1/cmd_vel").back()).v, 0.0);
+    clock.t += 0.31;
+    robot.poll();
+  }
+  // Not more often than that: the one the last poll() above sent arrives, then no other.
+  ASSERT_TRUE(eventually([&] {
+    bridge.pull();
+    return bridge.published("/R1/cmd_vel").size() == 6u;
+  }));
+  robot.poll();
+  std::this_thread::sleep_for(50ms);
+  bridge.pull();
+  EXPECT_EQ(bridge.published("/R1/cmd_vel").size(), 6u);
+}
+
+TEST(RosbridgeRobot, CompassAndBearingsFromBeforeAStopAreNotReportedAfterIt) {
+  FakeClock clock;
+  auto bridge = std::make_unique<FakeBridge>();
+  const std::uint16_t port = bridge->server.port();
+  RosbridgeRobot robot(bridge->url(), fast_config(), spec_for("R1", clock));
+  ASSERT_TRUE(connect(robot, *bridge));
+  // Readings, then odometry after them: once the odometry is in, so are they (one connection
+  // keeps the order), and nothing has read them yet.
+  const auto readings_then_odometry = [&](double compass, double bearing, double stamp) {
+    bridge->publish("/R1/compass", encode_float64(compass));
+    bridge->publish("/R1/bearing/L1", encode_float64(bearing));
+    bridge->publish("/R1/odom", odometry(stamp, {}));
+    return eventually([&] {
+      robot.poll();
+      return robot.last_stamp() == stamp;
+    });
+  };
+
+  // Stopped by the watchdog: the heading it had is not current any more.
+  ASSERT_TRUE(readings_then_odometry(0.3, 0.5, 1.0));
+  clock.t += 0.35;
+  const Measurements& timed_out = robot.read();
+  EXPECT_TRUE(robot.stale());
+  EXPECT_FALSE(timed_out.compass);
+  EXPECT_TRUE(timed_out.bearings.empty());
+
+  // Resumed, then the link drops: nothing from before the drop is reported after it.
+  clock.t += 1.0;
+  ASSERT_TRUE(readings_then_odometry(0.4, 0.6, 2.0));
+  EXPECT_FALSE(robot.stale());
+  bridge.reset();
+  ASSERT_TRUE(eventually([&] {
+    robot.poll();
+    return robot.stale();
+  }));
+  bridge = std::make_unique<FakeBridge>(port);
+  ASSERT_TRUE(connect(robot, *bridge));
+  ASSERT_TRUE(feed_odometry(robot, *bridge, 2.1, {}));
+  EXPECT_FALSE(robot.stale());
+  const Measurements& back = robot.read();
+  EXPECT_FALSE(back.compass);
+  EXPECT_TRUE(back.bearings.empty());
+  // What comes after the link is back is reported.
+  bridge->publish("/R1/compass", encode_float64(0.7));
+  ASSERT_TRUE(eventually([&] { return robot.read().compass == 0.7; }));
+}
+
 // --------------------------------------------------------------------------------------- swarm
 
 SwarmMessage from(std::uint32_t sender, double x, double y) {
@@ -561,6 +639,189 @@ TEST(RosbridgeRobot, SwarmLossIsDeterministicAndTotalAtOne) {
   EXPECT_EQ(got_b, got_c);
   EXPECT_GT(got_b.size(), 5u);
   EXPECT_LT(got_b.size(), 35u);
+}
+
+TEST(RosbridgeRobot, AFullInboxDropsTheOldestAndKeepsTheNewest) {
+  FakeClock clock;
+  FakeBridge bridge;
+  RosbridgeRobotSpec spec = spec_for("R1", clock);
+  spec.max_inbox = 3;
+  RosbridgeRobot robot(bridge.url(), fast_config(), spec);
+  ASSERT_TRUE(connect(robot, bridge));
+  for (int k = 0; k < 10; ++k) {
+    SwarmMessage m = from(1, 0.0, 0.0);
+    m.stamp = k;
+    bridge.publish("/robocoop/swarm", encode_swarm_message(m));
+  }
+  // poll() takes them in without handing them out.
+  ASSERT_TRUE(eventually([&] {
+    robot.poll();
+    return robot.stats().swarm_delivered == 10u;
+  }));
+  EXPECT_EQ(robot.stats().swarm_overflow, 7u);
+  std::vector<double> stamps;
+  for (const SwarmMessage& m : robot.read().inbox) stamps.push_back(m.stamp);
+  EXPECT_EQ(stamps, (std::vector<double>{7.0, 8.0, 9.0}));
+  EXPECT_TRUE(robot.read().inbox.empty());
+}
+
+// ---------------------------------------------------------------------------------- clock jumps
+
+// Publishes odometry at the fake wall clock's time and polls until the robot has dealt with it
+// (taken it, or counted it dropped).
+bool offer_odometry(RosbridgeRobot& robot, FakeBridge& bridge, double stamp) {
+  const RosbridgeRobotStats before = robot.stats();
+  bridge.publish(robot.odom_topic(), odometry(stamp, {}));
+  return eventually([&] {
+    robot.poll();
+    const RosbridgeRobotStats s = robot.stats();
+    return s.odometry + s.old_odometry + s.future_odometry >
+           before.odometry + before.old_odometry + before.future_odometry;
+  });
+}
+
+TEST(RosbridgeRobot, StrayStampsInterleavedWithARestartedClockDoNotHoldItBack) {
+  // A second publisher on odom (a replayed bag, a stray node) sends a message off every clock
+  // between each two of the restarted body's: the body's new clock is adopted all the same.
+  FakeClock clock;
+  FakeBridge bridge;
+  RosbridgeRobot robot(bridge.url(), fast_config(), spec_for("R1", clock));
+  ASSERT_TRUE(connect(robot, bridge));
+  ASSERT_TRUE(offer_odometry(robot, bridge, 50.0));
+  double stamp = 0.0, stray = 900.0;
+  while (robot.stats().clock_resets == 0 && stamp < 2.0) {
+    clock.t += 0.02;
+    ASSERT_TRUE(offer_odometry(robot, bridge, stamp));
+    stamp += 0.02;
+    stray += 37.0;  // far from every clock, and from its own last one
+    ASSERT_TRUE(offer_odometry(robot, bridge, stray));
+  }
+  EXPECT_EQ(robot.stats().clock_resets, 1u);
+  EXPECT_LT(stamp, 0.5);  // about a timeout after the restart
+  EXPECT_NEAR(robot.last_stamp(), stamp - 0.02, 1e-9);
+  EXPECT_FALSE(robot.stale());
+}
+
+TEST(RosbridgeRobot, ARestartedBodyClockIsAdoptedAfterTheTimeoutAndTheRunClockGoesOn) {
+  FakeClock clock;
+  FakeBridge bridge;
+  RosbridgeRobot robot(bridge.url(), fast_config(), spec_for("R1", clock));
+  ASSERT_TRUE(connect(robot, bridge));
+  ASSERT_TRUE(offer_odometry(robot, bridge, 50.0));
+  clock.t += 0.02;
+  ASSERT_TRUE(offer_odometry(robot, bridge, 50.02));
+  EXPECT_NEAR(robot.clock(), 50.02, 1e-9);
+
+  // The body restarts its clock from 0: consistent, but within the timeout not yet a new clock.
+  for (const double stamp : {0.0, 0.02, 0.04}) {
+    clock.t += 0.02;
+    ASSERT_TRUE(offer_odometry(robot, bridge, stamp));
+  }
+  EXPECT_EQ(robot.stats().old_odometry, 3u);
+  EXPECT_NEAR(robot.last_stamp(), 50.02, 1e-9);
+  EXPECT_FALSE(robot.stale());
+  EXPECT_TRUE(robot.take_events().empty());
+
+  // The old clock stopped: stale. The new one has held for the timeout: adopted, and resumed.
+  clock.t += 0.32;  // 100.40: 0.38 s since 50.02, 0.36 s since the first stamp of the new clock
+  robot.poll();
+  EXPECT_TRUE(robot.stale());
+  ASSERT_TRUE(offer_odometry(robot, bridge, 0.36));
+  EXPECT_FALSE(robot.stale());
+  EXPECT_EQ(robot.stats().old_odometry, 3u);
+  EXPECT_EQ(robot.stats().clock_resets, 1u);
+  EXPECT_NEAR(robot.last_stamp(), 0.36, 1e-9);
+  // The run clock: 50.02, the 0.02 s between the last old stamp and the first new one, and
+  // the new clock's 0.36 s since.
+  EXPECT_NEAR(robot.clock(), 50.40, 1e-9);
+  const Measurements& m = robot.read();
+  EXPECT_NEAR(m.time, 50.40, 1e-9);
+  EXPECT_NEAR(m.odometry.stamp, 50.40, 1e-9);
+  const auto events = robot.take_events();
+  ASSERT_EQ(events.size(), 3u);
+  EXPECT_EQ(events[0].kind, "connector_timeout");
+  EXPECT_NEAR(events[0].t, 50.02, 1e-9);
+  EXPECT_EQ(events[1].kind, "connector_clock_reset");
+  EXPECT_NEAR(events[1].t, 50.40, 1e-9);
+  EXPECT_NE(events[1].detail.find("50.020"), std::string::npos) << events[1].detail;
+  EXPECT_NE(events[1].detail.find("then 0.000"), std::string::npos) << events[1].detail;
+  EXPECT_EQ(events[2].kind, "connector_resumed");
+  auto sent = command_sent(robot, bridge, {0.5, 0.1});
+  ASSERT_TRUE(sent);
+  EXPECT_DOUBLE_EQ(twist_of(*sent).v, 0.5);
+
+  // It goes on on the new clock.
+  clock.t += 0.02;
+  ASSERT_TRUE(offer_odometry(robot, bridge, 0.38));
+  EXPECT_NEAR(robot.read().time, 50.42, 1e-9);
+  EXPECT_EQ(robot.stats().odometry, 4u);
+
+  // Swarm stamps: the body's clock on the wire, the run clock for the blocks.
+  SwarmMessage in = from(1, 0.0, 0.0);
+  in.stamp = 0.38;
+  bridge.publish("/robocoop/swarm", encode_swarm_message(in));
+  std::vector<SwarmMessage> inbox;
+  ASSERT_TRUE(eventually([&] {
+    for (const SwarmMessage& msg : robot.read().inbox) inbox.push_back(msg);
+    return !inbox.empty();
+  }));
+  EXPECT_NEAR(inbox.front().stamp, 50.42, 1e-9);
+  SwarmMessage out = from(0, 0.0, 0.0);
+  out.stamp = 50.42;
+  robot.broadcast(out);
+  ASSERT_TRUE(eventually([&] {
+    bridge.pull();
+    return !bridge.published("/robocoop/swarm").empty();
+  }));
+  const auto wire = decode_swarm_message(bridge.published("/robocoop/swarm").front());
+  ASSERT_TRUE(std::holds_alternative<SwarmMessage>(wire));
+  EXPECT_NEAR(std::get<SwarmMessage>(wire).stamp, 0.38, 1e-9);
+}
+
+TEST(RosbridgeRobot, AFutureStampIsDroppedAndCountedAndTheClockGoesOn) {
+  FakeClock clock;
+  FakeBridge bridge;
+  RosbridgeRobot robot(bridge.url(), fast_config(), spec_for("R1", clock));
+  ASSERT_TRUE(connect(robot, bridge));
+  ASSERT_TRUE(feed_odometry(robot, bridge, 10.0, {}));
+
+  // One message a day ahead (anyone may publish on odom): dropped, the clock unmoved.
+  ASSERT_TRUE(offer_odometry(robot, bridge, 10.0 + 86400.0));
+  EXPECT_EQ(robot.stats().future_odometry, 1u);
+  EXPECT_EQ(robot.last_stamp(), 10.0);
+  // The body's own next messages are taken: the robot carries on.
+  clock.t += 0.02;
+  ASSERT_TRUE(feed_odometry(robot, bridge, 10.02, {1.0, 0.0, 0.0}));
+  EXPECT_FALSE(robot.stale());
+  EXPECT_DOUBLE_EQ(robot.read().ground_truth->x, 1.0);
+
+  // A forger who keeps publishing a consistent clock of its own, interleaved with the live one
+  // for longer than the timeout, never takes it over.
+  double stamp = 10.02, forged = 5000.0;
+  for (int k = 0; k < 6; ++k) {
+    clock.t += 0.1;
+    stamp += 0.1;
+    forged += 0.1;
+    ASSERT_TRUE(offer_odometry(robot, bridge, forged));
+    ASSERT_TRUE(offer_odometry(robot, bridge, stamp));
+    EXPECT_FALSE(robot.stale());
+  }
+  EXPECT_EQ(robot.stats().future_odometry, 7u);
+  EXPECT_EQ(robot.stats().clock_resets, 0u);
+  EXPECT_NEAR(robot.clock(), stamp, 1e-9);
+
+  // A gap of 5 s of wall clock, and the stamps 5 s on: the same clock, which ran meanwhile.
+  clock.t += 5.0;
+  robot.poll();
+  EXPECT_TRUE(robot.stale());
+  ASSERT_TRUE(offer_odometry(robot, bridge, stamp + 5.0));
+  EXPECT_FALSE(robot.stale());
+  EXPECT_NEAR(robot.clock(), stamp + 5.0, 1e-9);
+  EXPECT_EQ(robot.stats().future_odometry, 7u);
+  const auto events = robot.take_events();
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].kind, "connector_timeout");
+  EXPECT_EQ(events[1].kind, "connector_resumed");
 }
 
 // --------------------------------------------------------------------------- hostile input

@@ -1,9 +1,13 @@
 // One robot's body through rosbridge; the header says what each reading means here and why.
 #include "robocoop/environment/connectors/rosbridge_robot.hpp"
 
+#include "robocoop/environment/connectors/frame_decoding.hpp"
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <stdexcept>
 #include <utility>
 #include <variant>
@@ -22,9 +26,27 @@ using behaviours::wrap_angle;
 constexpr std::int64_t kSensorQueue = 1;
 constexpr std::int64_t kSwarmQueue = 0;
 
+// A new clock is adopted after this many consecutive messages on it (and `timeout` s): fewer
+// could be one stray publisher's burst.
+constexpr int kNewClockMessages = 3;
+
+// How far odometry may run ahead of the last stamp plus the wall time since (header comment):
+// seconds, more than any jitter, and 10 timeouts, so that a body 11 times faster than the wall
+// (serve-sim --speed) passes any gap shorter than the watchdog's.
+double future_tolerance(double timeout) {
+  return std::max(1.0, 10.0 * timeout);
+}
+
 std::string seconds_text(double s) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.3g", s);
+  return buffer;
+}
+
+// A stamp, to the millisecond whatever its size (ROS time is seconds since the epoch).
+std::string stamp_text(double s) {
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.3f", s);
   return buffer;
 }
 
@@ -77,6 +99,7 @@ RosbridgeRobot::RosbridgeRobot(std::string url, ConnectorConfig config, Rosbridg
   // The greeting goes to the client's constructor, so it precedes everything on the first
   // connection as on every later one.
   client_ = std::make_unique<WebSocketClient>(std::move(url), limits, backoff, greeting());
+  client_->set_frame_hook(decode_frames_on_arrival(false));  // handle() needs only the frame
 }
 
 RosbridgeRobot::~RosbridgeRobot() = default;
@@ -121,22 +144,23 @@ void RosbridgeRobot::poll() {
       case Incoming::Kind::opened:
         link_up_ = true;
         // The greeting has gone first; then stop the body, whatever the last agent told it.
-        if (stale_) publish_command({});
+        if (stale_) publish_command({}, t);
         break;
       case Incoming::Kind::closed:
         link_up_ = false;
         if (has_odometry_ && !stale_) go_stale("link down: " + in.text, t);
+        forget_readings();  // stale already or not: nothing from before the drop is current
         break;
       case Incoming::Kind::message:
-        handle(in.text, t);
+        handle(in, t);
         break;
     }
   }
   watch(now());
 }
 
-void RosbridgeRobot::handle(const std::string& text, double t) {
-  Frame frame = decode_frame(text);
+void RosbridgeRobot::handle(Incoming& in, double t) {
+  Frame frame = frame_of(in);
   if (std::holds_alternative<DecodeError>(frame)) {
     ++counters_.bad_frames;
     return;
@@ -155,6 +179,7 @@ void RosbridgeRobot::handle(const std::string& text, double t) {
     case TopicKind::scan: {
       Decoded<RangeScan> scan = decode_laser_scan(msg);
       if (auto* s = std::get_if<RangeScan>(&scan)) {
+        s->stamp += offset_;  // the run clock, as every stamp in the measurements
         scan_ = std::move(*s);
         scan_is_new_ = true;
         ++counters_.scans;
@@ -192,12 +217,15 @@ void RosbridgeRobot::on_odometry(const nlohmann::json& msg, double t) {
     ++counters_.bad_odometry;
     return;
   }
-  // Not newer: a replay or a body whose clock went back. Taking it would run the robot's clock
-  // backwards, and it proves nothing about the body being alive now.
-  if (has_odometry_ && !(odom->stamp > last_stamp_)) {
-    ++counters_.old_odometry;
+  // Not on the body's clock: a replay, a reordered or forged message, or a clock that jumped.
+  // Taking it would move the robot's clock, and it proves nothing about the body being alive
+  // now, unless it is a new clock that has replaced the old one (adopt_new_clock).
+  if (has_odometry_ && !plausible_after(odom->stamp, t, last_stamp_, last_odom_wall_) &&
+      !adopt_new_clock(odom->stamp, t)) {
+    ++(odom->stamp > last_stamp_ ? counters_.future_odometry : counters_.old_odometry);
     return;
   }
+  candidates_dropped_.clear();  // the clock is alive: what was dropped was not consecutive
   const bool first = !has_odometry_;
   has_odometry_ = true;
   last_stamp_ = odom->stamp;
@@ -209,10 +237,62 @@ void RosbridgeRobot::on_odometry(const nlohmann::json& msg, double t) {
     stale_ = false;
     if (!first) {
       ++counters_.resumes;
-      events_.push_back({last_stamp_, "connector_resumed",
+      events_.push_back({clock(), "connector_resumed",
                          "fresh odometry after " + seconds_text(t - stale_since_) + " s stopped"});
     }
   }
+}
+
+bool RosbridgeRobot::plausible_after(double stamp, double t, double last, double last_wall) const {
+  return stamp > last &&
+         stamp - last <= std::max(t - last_wall, 0.0) + future_tolerance(config_.timeout);
+}
+
+bool RosbridgeRobot::adopt_new_clock(double stamp, double t) {
+  // Several candidates, each extended only by the stamps that follow it: a stray message (or
+  // a second publisher) interleaved with a restarted clock starts a candidate of its own
+  // rather than resetting the real one's count. When all are taken, the one extended longest
+  // ago makes room.
+  Candidate* fit = nullptr;
+  for (Candidate& c : candidates_dropped_)
+    if (plausible_after(stamp, t, c.last_stamp, c.last_wall)) {
+      fit = &c;
+      break;
+    }
+  if (fit) {
+    ++fit->count;
+    fit->last_stamp = stamp;
+    fit->last_wall = t;
+  } else {
+    if (candidates_dropped_.size() == kMaxClockCandidates) {
+      candidates_dropped_.erase(std::min_element(
+          candidates_dropped_.begin(), candidates_dropped_.end(),
+          [](const Candidate& a, const Candidate& b) { return a.last_wall < b.last_wall; }));
+    }
+    candidates_dropped_.push_back(Candidate{stamp, t, stamp, t, 1});
+    fit = &candidates_dropped_.back();
+  }
+  const Candidate c = *fit;
+  // The new clock has held for a while, and the old one has stopped.
+  if (c.count < kNewClockMessages || t - c.first_wall < config_.timeout ||
+      t - last_odom_wall_ <= config_.timeout)
+    return false;
+  // The old clock stopped for longer than the timeout: the watchdog's stop, had it not run yet.
+  if (!stale_) watch(t);
+  // The run clock goes on from where it was, plus the wall time the body was silent, plus the
+  // new clock's time since its first message (candidates have increasing stamps: it advances).
+  const double before = clock();
+  offset_ = before + std::max(c.first_wall - last_odom_wall_, 0.0) - c.first_stamp;
+  ++counters_.clock_resets;
+  const double jump = c.first_stamp - last_stamp_;
+  events_.push_back({stamp + offset_, "connector_clock_reset",
+                     "odometry stamp " + stamp_text(last_stamp_) + ", then " +
+                         stamp_text(c.first_stamp) + " (" + (jump < 0.0 ? "back " : "ahead ") +
+                         seconds_text(std::abs(jump)) + " s) and on for " +
+                         std::to_string(c.count) + " messages over " +
+                         seconds_text(t - c.first_wall) + " s: a new clock; run clock " +
+                         stamp_text(before) + " goes on at " + stamp_text(stamp + offset_)});
+  return true;
 }
 
 void RosbridgeRobot::on_swarm(const nlohmann::json& msg) {
@@ -237,33 +317,45 @@ void RosbridgeRobot::on_swarm(const nlohmann::json& msg) {
     return;
   }
   if (inbox_.size() >= spec_.max_inbox) {
-    inbox_.erase(inbox_.begin());
+    inbox_.pop_front();
     ++counters_.swarm_overflow;
   }
+  message->stamp += offset_;  // the body's clock on the wire, the run clock for the blocks
   inbox_.push_back(std::move(*message));
   ++counters_.swarm_delivered;
 }
 
 void RosbridgeRobot::watch(double t) {
   // Before the first odometry the robot is stale already (waiting), without an event.
-  if (!has_odometry_ || stale_) return;
-  if (!link_up_)
-    go_stale("link down", t);
-  else if (t - last_odom_wall_ > config_.timeout)
-    go_stale("no odometry for " + seconds_text(t - last_odom_wall_) + " s (timeout " +
-                 seconds_text(config_.timeout) + " s)",
-             t);
+  if (has_odometry_ && !stale_) {
+    if (!link_up_)
+      go_stale("link down", t);
+    else if (t - last_odom_wall_ > config_.timeout)
+      go_stale("no odometry for " + seconds_text(t - last_odom_wall_) + " s (timeout " +
+                   seconds_text(config_.timeout) + " s)",
+               t);
+  }
+  // Stopped, again: one zero command could be lost past rosbridge (a best-effort ROS topic).
+  if (stale_ && link_up_ && t - last_command_wall_ >= config_.timeout) publish_command({}, t);
 }
 
 void RosbridgeRobot::go_stale(const std::string& why, double t) {
   stale_ = true;
   stale_since_ = t;
   ++counters_.timeouts;
-  events_.push_back({last_stamp_, "connector_timeout", why});
-  if (link_up_) publish_command({});
+  events_.push_back({clock(), "connector_timeout", why});
+  forget_readings();
+  if (link_up_) publish_command({}, t);
 }
 
-void RosbridgeRobot::publish_command(const Twist& command) {
+void RosbridgeRobot::forget_readings() {
+  compass_.reset();
+  for (std::optional<double>& b : bearings_) b.reset();
+  scan_is_new_ = false;  // the last scan stays, as before, but not as new
+}
+
+void RosbridgeRobot::publish_command(const Twist& command, double t) {
+  last_command_wall_ = t;
   nlohmann::json msg = config_.twist_stamped
                            ? encode_twist_stamped({std::nullopt, "base_link", command}, config_.ros)
                            : encode_twist(command);
@@ -272,9 +364,9 @@ void RosbridgeRobot::publish_command(const Twist& command) {
 
 const Measurements& RosbridgeRobot::read() {
   poll();
-  m_.time = has_odometry_ ? last_stamp_ : 0.0;
-  m_.odometry = has_odometry_ ? OdometryReading{last_stamp_, odom_twist_.v, odom_twist_.w}
-                              : OdometryReading{};
+  m_.time = has_odometry_ ? clock() : 0.0;
+  m_.odometry =
+      has_odometry_ ? OdometryReading{clock(), odom_twist_.v, odom_twist_.w} : OdometryReading{};
   m_.compass = compass_;
   m_.bearings.clear();
   for (std::size_t k = 0; k < bearings_.size(); ++k) {
@@ -300,8 +392,8 @@ const Measurements& RosbridgeRobot::read() {
     }
   }
   m_.ground_truth = has_odometry_ ? std::optional(pose_) : std::nullopt;
-  m_.inbox.clear();
-  m_.inbox.swap(inbox_);
+  m_.inbox.assign(std::make_move_iterator(inbox_.begin()), std::make_move_iterator(inbox_.end()));
+  inbox_.clear();
   return m_;
 }
 
@@ -310,12 +402,13 @@ void RosbridgeRobot::write(const Twist& command) {
   // readings it takes wait for the next read().
   poll();
   const bool finite = std::isfinite(command.v) && std::isfinite(command.w);
-  publish_command(stale_ || !finite ? Twist{} : command);
+  publish_command(stale_ || !finite ? Twist{} : command, now());
 }
 
 void RosbridgeRobot::broadcast(const SwarmMessage& message) {
   SwarmMessage out = message;
   out.sender = spec_.index;
+  out.stamp -= offset_;  // the run clock back to the body's, which the fleet shares
   client_->send(encode(Publish{topics_.swarm, encode_swarm_message(out), std::nullopt}));
 }
 

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -26,6 +28,14 @@ namespace cn = environment::connectors;
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// A clock reading for people, to the millisecond whatever its size: ROS time since the epoch
+// would print as 1.73435e+09 by default.
+std::string clock_text(double t) {
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.3f", t);
+  return buffer;
+}
 
 // Its own robot's rows, as `run --db` records every robot's (docs/connector.md): poses as its
 // body reports them (the odometry pose: the agent knows no other truth), its estimate and
@@ -144,43 +154,54 @@ int agent_command(const AgentArgs& args) {
   std::cout << "agent " << me.id << ": connecting to " << args.connect << std::endl;
 
   // The robot's clock is its body's (odometry stamps: simulated time, or ROS time since the
-  // epoch); the blocks run once per control period of it, never twice on one stamp, and the
-  // scenario's duration counts from the first stamp. Without any measurement for the duration
-  // (wall clock), it gives up.
+  // epoch), as the connector's run clock carries it on across a jump of the body's clock
+  // (RosbridgeRobot::clock(): never backwards, counting the body's elapsed time). The blocks run
+  // once per control period of it, never twice on one stamp, and the scenario's duration counts
+  // from the first stamp. Without any measurement for the duration (wall clock), it gives up.
   const Clock::time_point started = Clock::now();
   Clock::time_point last_seen = started;
   const double dt = sc.timing.control_dt;
   double next_control = -std::numeric_limits<double>::infinity(), last_stamp = -1.0;
-  double first_stamp = -1.0, controlled_at = -std::numeric_limits<double>::infinity();
+  std::optional<double> first_stamp;
+  double controlled_at = -std::numeric_limits<double>::infinity();
+  // The connector's counters at the last control: whether the body's own rate is what spaced
+  // two controls (one odometry in between, no stop or new clock), for the warning below.
+  std::uint64_t odometry_at_control = 0, breaks_at_control = 0;
   bool warned_slow = false;
   int status = 1;
   for (;;) {
     body.poll();
     for (const cn::ConnectorEvent& e : body.take_events()) {
-      std::cout << "agent " << me.id << ": t=" << e.t << " s: " << e.kind
+      std::cout << "agent " << me.id << ": t=" << clock_text(e.t) << " s: " << e.kind
                 << (e.detail.empty() ? "" : ": " + e.detail) << std::endl;
       if (record) record->event(std::max(e.t, 0.0), e.kind, e.detail);
     }
-    if (body.has_odometry() && body.last_stamp() != last_stamp) {
-      if (first_stamp < 0.0) first_stamp = body.last_stamp();
-      last_stamp = body.last_stamp();
+    if (body.has_odometry() && body.clock() != last_stamp) {
+      if (!first_stamp) first_stamp = body.clock();
+      last_stamp = body.clock();
       last_seen = Clock::now();
     }
-    const double stamp = body.last_stamp();
+    const double stamp = body.clock();
     if (body.has_odometry() && !body.stale() && stamp > controlled_at &&
         stamp >= next_control - 1e-6 * dt) {
-      // The blocks integrate over control_dt: odometry slower than that slows them down.
-      if (!warned_slow && std::isfinite(controlled_at) && stamp - controlled_at > 1.5 * dt) {
+      // The blocks integrate over control_dt: odometry slower than that slows them down. Not a
+      // gap where the body stopped, or a batch this loop took late: those are not its rate.
+      const cn::RosbridgeRobotStats counts = body.stats();
+      const std::uint64_t breaks = counts.timeouts + counts.clock_resets;
+      if (!warned_slow && std::isfinite(controlled_at) && stamp - controlled_at > 1.5 * dt &&
+          counts.odometry == odometry_at_control + 1 && breaks == breaks_at_control) {
         std::cerr << "agent " << me.id << ": warning: odometry every " << stamp - controlled_at
                   << " s, slower than control_dt " << dt
                   << " s: the robot's blocks run at the odometry's rate (docs/connector.md)\n";
         warned_slow = true;
       }
+      odometry_at_control = counts.odometry;
+      breaks_at_control = breaks;
       robot.control(body);
       controlled_at = stamp;
       next_control = std::max(next_control + dt, stamp + dt - 1e-6 * dt);
       const behaviours::Pose2& at = body.odometry_pose();
-      const double now = body.last_stamp();
+      const double now = body.clock();
       for (agents::AgentEvent& e : robot.take_events()) {
         std::string detail = e.other >= 0 ? sc.agents[static_cast<std::size_t>(e.other)].id : "";
         if (!e.detail.empty()) detail += (detail.empty() ? "" : ": ") + e.detail;
@@ -203,7 +224,7 @@ int agent_command(const AgentArgs& args) {
         next_record = now + record_every - 1e-9;
       }
       if (done_here) {
-        std::cout << "agent " << me.id << ": t=" << body.last_stamp() << " s: goal reached"
+        std::cout << "agent " << me.id << ": t=" << clock_text(body.clock()) << " s: goal reached"
                   << std::endl;
         status = 0;
         break;
@@ -215,14 +236,14 @@ int agent_command(const AgentArgs& args) {
       if (leader) {
         const behaviours::NeighbourState* l = robot.neighbours().find(*leader);
         if (l && at_goal(sc, *leader, l->pose)) {
-          std::cout << "agent " << me.id << ": t=" << body.last_stamp() << " s: leader "
+          std::cout << "agent " << me.id << ": t=" << clock_text(body.clock()) << " s: leader "
                     << sc.agents[*leader].id << " reached its goal" << std::endl;
           status = 0;
           break;
         }
       }
     }
-    if ((first_stamp >= 0.0 && last_stamp - first_stamp >= sc.duration) ||
+    if ((first_stamp && last_stamp - *first_stamp >= sc.duration) ||
         std::chrono::duration<double>(Clock::now() - last_seen).count() > sc.duration) {
       std::cout << "agent " << me.id << ": the scenario's duration ran out" << std::endl;
       break;
