@@ -178,7 +178,7 @@ TEST(ServeSim, AHugeCommandDrivesABodyNoFasterThanItsLimits) {
     fastest = std::max(fastest, o.twist.v);
     turn = std::max(turn, std::abs(o.twist.w));
   }
-  const cn::OdometryMessage& end = c.odometry("/G1/odom").back();
+  const cn::OdometryMessage end = c.odometry("/G1/odom").back();
   EXPECT_GT(fastest, 0.3) << "the command was not obeyed";
   EXPECT_LT(fastest, 0.5 * 1.1);  // the odometry's noise
   EXPECT_LT(turn, 1.5 * 1.1);
