@@ -91,6 +91,17 @@ void ObstacleMap::candidates(const Box& query, std::vector<int>& out) const {
   std::sort(out.begin(), out.end());
 }
 
+void ObstacleMap::shapes_within(const Vec2& origin, double reach, std::vector<int>& candidates,
+                                std::vector<std::variant<Circle, Polygon>>& out) const {
+  const Vec2 box(reach, reach);
+  this->candidates({origin - box, origin + box}, candidates);
+  out.clear();
+  for (const int k : candidates) {
+    const Obstacle& o = obstacles_[static_cast<std::size_t>(k)];
+    if (signed_distance(origin, o) <= reach) out.push_back(o.shape);
+  }
+}
+
 double ObstacleMap::ray_cast(const Vec2& origin, const Vec2& dir, double max_range,
                              std::span<const int> candidates) const {
   double best = ray_cast_walls(origin, dir, max_range, bounds_).value_or(max_range);

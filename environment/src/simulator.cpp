@@ -78,8 +78,8 @@ void Simulator::Body::scan() {
   const BodyState& b = sim_.bodies_[index_];
   const RangeSensorConfig& c = b.spec.sensors.range;
   const Vec2 origin(b.pose.x, b.pose.y);
-  const Vec2 reach(c.max_range, c.max_range);
-  sim_.obstacles_.candidates({origin - reach, origin + reach}, obstacle_candidates_);
+  // The obstacles within range, and the candidates the beams are cast among.
+  sim_.obstacles_.shapes_within(origin, c.max_range, obstacle_candidates_, m_.obstacles);
   robot_candidates_.clear();
   sim_.grid_.for_each_near(origin, c.max_range + sim_.max_radius_, [&](std::uint32_t j) {
     if (j == index_) return;
@@ -88,12 +88,6 @@ void Simulator::Body::scan() {
     if ((p - origin).norm() <= c.max_range + r) robot_candidates_.push_back({p, r});
   });
 
-  m_.obstacles.clear();
-  for (int k : obstacle_candidates_) {
-    const Obstacle& o = sim_.world_.obstacles[static_cast<std::size_t>(k)];
-    // Those whose boundary is within range.
-    if (signed_distance(origin, o) <= c.max_range) m_.obstacles.push_back(o.shape);
-  }
   const BeamLayout layout = beam_layout(c);
   RangeScan& scan = m_.scan;
   scan.stamp = sim_.time();

@@ -378,18 +378,10 @@ const Measurements& RosbridgeRobot::read() {
   scan_is_new_ = false;
 
   m_.obstacles.clear();
-  if (map_ && has_odometry_) {
+  const Vec2 origin(pose_.x, pose_.y);
+  if (map_ && has_odometry_ && origin.allFinite()) {
     const double reach = spec_.sensor_range > 0.0 ? spec_.sensor_range : m_.scan.range_max;
-    const Vec2 origin(pose_.x, pose_.y);
-    const Vec2 box(reach, reach);
-    if (origin.allFinite()) {
-      map_->candidates({origin - box, origin + box}, candidates_);
-      const auto obstacles = map_->obstacles();
-      for (const int k : candidates_) {
-        const Obstacle& o = obstacles[static_cast<std::size_t>(k)];
-        if (signed_distance(origin, o) <= reach) m_.obstacles.push_back(o.shape);
-      }
-    }
+    map_->shapes_within(origin, reach, candidates_, m_.obstacles);
   }
   m_.ground_truth = has_odometry_ ? std::optional(pose_) : std::nullopt;
   m_.inbox.assign(std::make_move_iterator(inbox_.begin()), std::make_move_iterator(inbox_.end()));

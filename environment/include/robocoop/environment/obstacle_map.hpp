@@ -3,6 +3,7 @@
 // Boost.Geometry R-tree (of bounding boxes) for the simulator's queries.
 #include <memory>
 #include <span>
+#include <variant>
 #include <vector>
 
 #include "robocoop/environment/world.hpp"
@@ -36,6 +37,11 @@ class ObstacleMap {
 
   // Indices of the obstacles whose bounding box intersects `query`, in index order.
   void candidates(const Box& query, std::vector<int>& out) const;
+  // The shapes of the obstacles whose boundary is within `reach` of `origin` (what a range
+  // sensor there reaches), in index order, to `out` (cleared first). `candidates` is left
+  // holding those whose bounding box comes within `reach` (for ray casts among them).
+  void shapes_within(const Vec2& origin, double reach, std::vector<int>& candidates,
+                     std::vector<std::variant<Circle, Polygon>>& out) const;
 
   // Distance to the first obstacle or wall hit by the ray, among `candidates`; max_range when
   // nothing is hit.
