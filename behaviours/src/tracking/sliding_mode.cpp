@@ -54,8 +54,7 @@ Twist SlidingModeTracker::control(const TrackingError& e, const Twist& ref, cons
   started_ = true;
   const Twist u0 = kanayama_control(e, ref, nominal_);
   const Twist u1 = sliding_mode_switching(s_, e, gains_);
-  const Twist u{std::clamp(u0.v + u1.v, -limits.v_max, limits.v_max),
-                std::clamp(u0.w + u1.w, -limits.w_max, limits.w_max)};
+  const Twist u = clamp_twist({u0.v + u1.v, u0.w + u1.w}, limits);
   last_error_ = e;
   last_reference_ = ref;
   last_switching_ = u1;

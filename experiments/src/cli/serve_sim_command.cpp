@@ -14,6 +14,7 @@
 
 #include "../fleet.hpp"
 #include "commands.hpp"
+#include "robocoop/behaviours/limits.hpp"
 #include "robocoop/environment/connectors/rosbridge_broker.hpp"
 #include "robocoop/experiments/scenario.hpp"
 
@@ -211,8 +212,7 @@ int serve_sim_command(const ServeSimArgs& args) {
           }
           // A body cannot go beyond its limits, whatever a client asks (a huge but finite
           // command would throw the simulation far off its world).
-          e.command = {std::clamp(command->v, -f.robot.limits.v_max, f.robot.limits.v_max),
-                       std::clamp(command->w, -f.robot.limits.w_max, f.robot.limits.w_max)};
+          e.command = behaviours::clamp_twist(*command, f.robot.limits);
           e.command_at = t;
         }
         // A silent agent's body stays still: its last command holds only for the watchdog's
