@@ -43,12 +43,6 @@ std::string seconds_text(double s) {
   return buffer;
 }
 
-// A stamp, to the millisecond whatever its size (ROS time is seconds since the epoch).
-std::string stamp_text(double s) {
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.3f", s);
-  return buffer;
-}
 
 double steady_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -67,6 +61,12 @@ void check(const ConnectorConfig& c, const RosbridgeRobotSpec& s) {
 }
 
 }  // namespace
+
+std::string clock_text(double t) {
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.3f", t);
+  return buffer;
+}
 
 RosbridgeRobot::RosbridgeRobot(std::string url, ConnectorConfig config, RosbridgeRobotSpec spec)
     : config_(std::move(config)),
@@ -286,12 +286,12 @@ bool RosbridgeRobot::adopt_new_clock(double stamp, double t) {
   ++counters_.clock_resets;
   const double jump = c.first_stamp - last_stamp_;
   events_.push_back({stamp + offset_, "connector_clock_reset",
-                     "odometry stamp " + stamp_text(last_stamp_) + ", then " +
-                         stamp_text(c.first_stamp) + " (" + (jump < 0.0 ? "back " : "ahead ") +
+                     "odometry stamp " + clock_text(last_stamp_) + ", then " +
+                         clock_text(c.first_stamp) + " (" + (jump < 0.0 ? "back " : "ahead ") +
                          seconds_text(std::abs(jump)) + " s) and on for " +
                          std::to_string(c.count) + " messages over " +
                          seconds_text(t - c.first_wall) + " s: a new clock; run clock " +
-                         stamp_text(before) + " goes on at " + stamp_text(stamp + offset_)});
+                         clock_text(before) + " goes on at " + clock_text(stamp + offset_)});
   return true;
 }
 

@@ -29,14 +29,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// A clock reading for people, to the millisecond whatever its size: ROS time since the epoch
-// would print as 1.73435e+09 by default.
-std::string clock_text(double t) {
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.3f", t);
-  return buffer;
-}
-
 // Its own robot's rows, as `run --db` records every robot's (docs/connector.md): poses as its
 // body reports them (the odometry pose: the agent knows no other truth), its estimate and
 // reference, its events (the connector's too) and decisions, and its metrics at the end.
@@ -172,7 +164,7 @@ int agent_command(const AgentArgs& args) {
   for (;;) {
     body.poll();
     for (const cn::ConnectorEvent& e : body.take_events()) {
-      std::cout << "agent " << me.id << ": t=" << clock_text(e.t) << " s: " << e.kind
+      std::cout << "agent " << me.id << ": t=" << cn::clock_text(e.t) << " s: " << e.kind
                 << (e.detail.empty() ? "" : ": " + e.detail) << std::endl;
       if (record) record->event(std::max(e.t, 0.0), e.kind, e.detail);
     }
@@ -224,7 +216,7 @@ int agent_command(const AgentArgs& args) {
         next_record = now + record_every - 1e-9;
       }
       if (done_here) {
-        std::cout << "agent " << me.id << ": t=" << clock_text(body.clock()) << " s: goal reached"
+        std::cout << "agent " << me.id << ": t=" << cn::clock_text(body.clock()) << " s: goal reached"
                   << std::endl;
         status = 0;
         break;
@@ -236,7 +228,7 @@ int agent_command(const AgentArgs& args) {
       if (leader) {
         const behaviours::NeighbourState* l = robot.neighbours().find(*leader);
         if (l && at_goal(sc, *leader, l->pose)) {
-          std::cout << "agent " << me.id << ": t=" << clock_text(body.clock()) << " s: leader "
+          std::cout << "agent " << me.id << ": t=" << cn::clock_text(body.clock()) << " s: leader "
                     << sc.agents[*leader].id << " reached its goal" << std::endl;
           status = 0;
           break;

@@ -73,6 +73,10 @@
 
 namespace robocoop::environment::connectors {
 
+// A clock reading for people, to the millisecond whatever its size: ROS time since the epoch
+// would print as 1.73435e+09 by default.
+std::string clock_text(double t);
+
 // Something the connector did that belongs in the run's events.
 struct ConnectorEvent {
   double t = 0.0;      // s, the robot's run clock (RosbridgeRobot::clock(); -1 before any)
