@@ -104,10 +104,6 @@ TEST(BSplineBasis, DenseAgreesWithEvaluateAndSampleAt) {
 TEST(BSplineBasis, DenseAboveTheThirdDerivativeIsZero) {
   // dense(s, d) has rows 0..d; evaluate() stops at the third derivative, so the rows above it
   // should be 0 (a cubic's fourth derivative is 0 anyway) and rows 0..3 as for dense(s, 3).
-#ifndef NDEBUG
-  GTEST_SKIP() << "dense(s, 5) aborts on an Eigen size assertion in builds with assertions "
-                  "(bspline.cpp: a 6-row block assigned from the 4-row result of evaluate())";
-#endif
   const BSplineBasis b(8, 3);
   const Eigen::MatrixXd D5 = b.dense(0.4, 5), D3 = b.dense(0.4, 3);
   ASSERT_EQ(D5.rows(), 6);
