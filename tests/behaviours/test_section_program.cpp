@@ -9,9 +9,12 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "robocoop/behaviours/planning/section_program.hpp"
 #include "planning_test_support.hpp"
@@ -200,6 +203,17 @@ struct Counts {
   std::optional<int> variables{}, per_sample{}, inequalities{}, equalities{};
 };
 
+// The per-sample rows of a program's solver program (screening leaves out rows that cannot
+// bind); checks that no rate row (v, w, v', w') is left out.
+int kept_rows(const SectionProgram& prog, std::size_t samples) {
+  int kept = 0;
+  for (std::size_t k = 0; k < samples; ++k) {
+    for (int r = 0; r < 4; ++r) EXPECT_TRUE(prog.kept(k, r)) << "sample " << k << " rate row " << r;
+    for (int r = 0; r < prog.per_sample(); ++r) kept += prog.kept(k, r) ? 1 : 0;
+  }
+  return kept;
+}
+
 // The program's counts, then every analytic gradient and its arrays' sizes at the generic point.
 void check_program(Rig& su, const SectionProgram& prog, const Counts& counts) {
   if (counts.variables) {
@@ -225,8 +239,12 @@ TEST(SectionProgram, MovingStartWithObstaclesAndWalls) {
   const auto prog = su.program(false);
   // 6 free control points (P0 and P1 fixed by continuity); per sample: v, w, v', w', the two
   // obstacles within reach (not the far one), the walls within reach (left, bottom, top).
-  // No extra rows when moving.
-  check_program(su, *prog, {.variables = 12, .per_sample = 4 + 2 + 3, .inequalities = 9 * 14 + 7, .equalities = 1});  // + the 7 derivative control points
+  // No extra rows when moving. Where the start is too far from an obstacle or a wall to reach
+  // it by a sample's time, its row is screened out.
+  const int kept = kept_rows(*prog, 14);
+  EXPECT_LT(kept, 9 * 14);
+  EXPECT_GT(kept, 4 * 14);
+  check_program(su, *prog, {.variables = 12, .per_sample = 4 + 2 + 3, .inequalities = kept + 7, .equalities = 1});  // + the 7 derivative control points
 }
 
 TEST(SectionProgram, StartAtRest) {
@@ -235,7 +253,9 @@ TEST(SectionProgram, StartAtRest) {
   su.problem.from = {{0.0, 0.0, 0.4}, {0.0, 0.0}};
   const auto prog = su.program(false);
   // Two extra rows: + forward start, + |z''(0)| <= a_max.
-  check_program(su, *prog, {.variables = 12, .inequalities = 9 * 14 + 2 + 7, .equalities = 1});
+  const int kept = kept_rows(*prog, 14);
+  EXPECT_LT(kept, 9 * 14);
+  check_program(su, *prog, {.variables = 12, .inequalities = kept + 2 + 7, .equalities = 1});
 }
 
 TEST(SectionProgram, FinalApproachWithFreeDuration) {
@@ -246,7 +266,7 @@ TEST(SectionProgram, FinalApproachWithFreeDuration) {
   const auto prog = su.program(true);
   ASSERT_TRUE(prog->final_approach());
   // P0, P1 fixed at the start, the last three on the goal: points 2..4 free, and the duration.
-  check_program(su, *prog, {.variables = 3 * 2 + 1, .per_sample = 5, .inequalities = 5 * 14 + 7, .equalities = 1});
+  check_program(su, *prog, {.variables = 3 * 2 + 1, .per_sample = 5, .inequalities = kept_rows(*prog, 14) + 7, .equalities = 1});
 }
 
 TEST(SectionProgram, FinalApproachWithGoalHeading) {
@@ -289,8 +309,122 @@ TEST(SectionProgram, PlannedStepWithNeighboursAndIntuitiveSection) {
   su.problem.intuitive = &su.intuitive;
   const auto prog = su.program(false);
   // Per sample: + separation, + connection. The intuitive section shares the basis, so the
-  // deviation is bounded on the 6 free control points, after the speed rows (extra rows).
-  check_program(su, *prog, {.per_sample = 4 + 1 + 1, .inequalities = 6 * 14 + 7 + 6});
+  // deviation is bounded on the 6 free control points, after the speed rows (extra rows), and
+  // the rows that cannot bind within that bound are screened out of the solver's program:
+  // the separation and connection rows at the samples where the neighbour is more than
+  // max_deviation from binding. The rate rows all stay.
+  ASSERT_TRUE(prog->screened());
+  int kept = 0;
+  for (std::size_t k = 0; k < su.samples.size(); ++k) {
+    for (int r = 0; r < 4; ++r) EXPECT_TRUE(prog->kept(k, r)) << k << " rate row " << r;
+    for (int r = 0; r < 6; ++r) kept += prog->kept(k, r) ? 1 : 0;
+  }
+  EXPECT_LT(kept, 6 * 14);
+  check_program(su, *prog, {.per_sample = 4 + 1 + 1, .inequalities = kept + 7 + 6});
+}
+
+TEST(SectionProgram, ScreenedRowsCannotBindWithinTheDeviationBound) {
+  // Wherever the planned section is within max_deviation of the intuitive one, every row left
+  // out of the solver's program holds. Checked with the free control points pushed max_deviation from the
+  // intuitive ones toward each obstacle and neighbour, and in a spread of other directions.
+  Rig su;
+  su.use_obstacles();
+  // So fast that the reach from the start screens nothing: only the deviation bound does.
+  su.problem.limits.v_max = 5.0;
+  su.problem.comm_range = 2.5;
+  su.neighbours = {
+      PlannedNeighbour{line_section({2.6, 0.3}, {1.4, 0.1}, 1.0, 2.0, {0.0, 0.15}), 0.2, true, false},
+      PlannedNeighbour{line_section({-1.0, 1.2}, {-1.4, 1.6}, 0.5, 2.0, {0.1, 0.0}), 0.25, false, true}};
+  su.problem.neighbours = su.neighbours;
+  su.intuitive = line_section({0.0, 0.0}, {0.95, 0.12}, 1.0, 2.0, {0.0, 0.05});
+  su.problem.intuitive = &su.intuitive;
+  const auto prog = su.program(false);
+  ASSERT_TRUE(prog->screened());
+  const int per = prog->per_sample();
+  const double eps = su.params.max_deviation;
+  std::vector<Vector2d> toward;
+  for (int k = 0; k < 16; ++k) toward.push_back({std::cos(0.3927 * k), std::sin(0.3927 * k)});
+  for (const Vector2d& c : {Vector2d(1.0, 0.55), Vector2d(1.3, -0.6), Vector2d(2.0, 0.2), Vector2d(-1.2, 1.4)})
+    for (int i = 2; i < 8; ++i) toward.push_back((c - su.intuitive.points[static_cast<std::size_t>(i)]).normalized());
+  int checked = 0;
+  std::vector<double> rows(static_cast<std::size_t>(per));
+  for (std::size_t d = 0; d < toward.size(); ++d) {
+    for (const double share : {1.0, 0.6}) {
+      std::vector<double> x(static_cast<std::size_t>(prog->variables()));
+      for (int i = 2; i < 8; ++i) {
+        // Toward it, each point a little turned another way, so that the shape changes too.
+        const double turn = 0.2 * std::sin(1.3 * i + static_cast<double>(d));
+        const Vector2d u = Eigen::Rotation2Dd(turn) * toward[d];
+        const Vector2d p = su.intuitive.points[static_cast<std::size_t>(i)] + share * eps * u;
+        x[static_cast<std::size_t>(2 * (i - 2))] = p.x();
+        x[static_cast<std::size_t>(2 * (i - 2) + 1)] = p.y();
+      }
+      for (std::size_t k = 0; k < su.samples.size(); ++k) {
+        prog->rows_at(x.data(), su.samples[k], rows.data());
+        for (int r = 0; r < per; ++r) {
+          if (prog->kept(k, r)) continue;
+          ++checked;
+          EXPECT_LE(rows[static_cast<std::size_t>(r)], 0.0) << "sample " << k << " row " << r << " direction " << d;
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 10 * static_cast<int>(toward.size()));  // obstacle, wall and neighbour rows went
+  check_all_gradients(su, *prog, generic_x(*prog));
+}
+
+TEST(SectionProgram, ScreenedRowsCannotBindWithinReachOfTheStart) {
+  // Wherever the section keeps to the speed limit (the rows on the derivative's control
+  // points), it is within v_max t of the start at time t, and every row left out of the
+  // solver's program for that reason holds. Checked on random sections at the limit: each
+  // free point a step from the one before, as long as the limit allows, toward an obstacle,
+  // a wall, a neighbour or anywhere.
+  Rig su;
+  su.use_obstacles();
+  su.problem.comm_range = 2.0;
+  su.neighbours = {
+      PlannedNeighbour{line_section({2.4, 0.2}, {1.2, 0.1}, 1.0, 2.0, {0.0, 0.15}), 0.2, true, false},
+      PlannedNeighbour{line_section({-0.8, 0.8}, {-1.4, 1.1}, 0.5, 2.0, {0.1, 0.0}), 0.25, false, true}};
+  su.problem.neighbours = su.neighbours;
+  const auto prog = su.program(false);
+  ASSERT_FALSE(prog->screened());  // no deviation bound here
+  const int per = prog->per_sample();
+  // c_i = p / (t_{i+p+1} - t_{i+1}) on the clamped uniform knots of 8 points, degree 3: the
+  // derivative's control points are c_i (P_{i+1} - P_i) / T.
+  const double c[7] = {15.0, 7.5, 5.0, 5.0, 5.0, 7.5, 15.0};
+  const double T = su.problem.horizon, v_max = su.problem.limits.v_max;
+  const Vector2d p1 = prog->section(prog->initial(nullptr).data()).points[1];
+  const Vector2d targets[] = {{1.0, 0.55}, {1.3, -0.6}, {-1.0, 0.0}, {0.0, -1.2}, {0.0, 1.2}, {1.8, 0.15}, {-1.1, 0.9}};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int checked = 0;
+  std::vector<double> rows(static_cast<std::size_t>(per));
+  std::vector<double> g(static_cast<std::size_t>(prog->inequalities()));
+  for (int trial = 0; trial < 400; ++trial) {
+    std::vector<double> x(static_cast<std::size_t>(prog->variables()));
+    const Vector2d aim = trial % 2 == 0 ? targets[(trial / 2) % std::size(targets)] : Vector2d(4.0 * u(rng) - 2.0, 4.0 * u(rng) - 2.0);
+    Vector2d at = p1;
+    for (int i = 2; i < 8; ++i) {
+      Vector2d dir = aim - at;
+      dir = dir.norm() > 1e-9 ? Vector2d(dir.normalized()) : Vector2d(1.0, 0.0);
+      dir = Eigen::Rotation2Dd(0.6 * (u(rng) - 0.5)) * dir;
+      at += (1.0 - 1e-9) * (trial % 3 == 0 ? u(rng) : 1.0) * v_max * T / c[i - 1] * dir;
+      x[static_cast<std::size_t>(2 * (i - 2))] = at.x();
+      x[static_cast<std::size_t>(2 * (i - 2) + 1)] = at.y();
+    }
+    // The section keeps to the limit on the derivative's control points: the last 7 rows.
+    prog->inequality(x.data(), g.data(), nullptr);
+    for (std::size_t r = g.size() - 7; r < g.size(); ++r) ASSERT_LE(g[r], 1e-9) << "trial " << trial << " speed row " << r;
+    for (std::size_t k = 0; k < su.samples.size(); ++k) {
+      prog->rows_at(x.data(), su.samples[k], rows.data());
+      for (int r = 0; r < per; ++r) {
+        if (prog->kept(k, r)) continue;
+        ++checked;
+        EXPECT_LE(rows[static_cast<std::size_t>(r)], 0.0) << "sample " << k << " row " << r << " trial " << trial;
+      }
+    }
+  }
+  EXPECT_GT(checked, 400 * 10);  // obstacle, wall and neighbour rows went
 }
 
 TEST(SectionProgram, DeviationOnTheControlPointsBoundsItEverywhere) {
@@ -363,7 +497,14 @@ TEST(SectionProgram, AddedSamplesAddRows) {
   const int before = prog->inequalities();
   const SampledBasis more{sample_at(su.basis, 0.33), sample_at(su.basis, 0.71)};
   prog->add_samples(more);
-  EXPECT_EQ(prog->inequalities(), before + 2 * prog->per_sample());
+  int added = 0, ahead = 0;  // the rows of the added samples; the rows before the second one's
+  for (std::size_t k = 0; k < 16; ++k)
+    for (int r = 0; r < prog->per_sample(); ++r) {
+      added += k >= 14 && prog->kept(k, r) ? 1 : 0;
+      ahead += k < 15 && prog->kept(k, r) ? 1 : 0;
+    }
+  EXPECT_GE(added, 2 * 4);  // the rate rows at least
+  EXPECT_EQ(prog->inequalities(), before + added);
   const auto x = generic_x(*prog);
   // The added samples' rows come after the base samples', before the extra rows.
   std::vector<double> g(static_cast<std::size_t>(prog->inequalities()));
@@ -371,7 +512,7 @@ TEST(SectionProgram, AddedSamplesAddRows) {
   const Section s = prog->section(x.data());
   const double V = 0.97 * 0.5;
   const FlatOutput f = flat_at(s, 1.0 + 0.71 * 2.0);
-  EXPECT_NEAR(g[static_cast<std::size_t>(15 * prog->per_sample())], (f.dz.squaredNorm() - V * V) / (V * V), 1e-12);
+  EXPECT_NEAR(g[static_cast<std::size_t>(ahead)], (f.dz.squaredNorm() - V * V) / (V * V), 1e-12);
   check_array_sizes(*prog, x);
   check_jacobian(
       prog->inequalities(), prog->variables(), x,
@@ -388,17 +529,18 @@ TEST(SectionProgram, RowsMatchTheirFormulas) {
   const auto prog = su.program(false);
   const auto x = generic_x(*prog);
   const Section sec = prog->section(x.data());
-  std::vector<double> g(static_cast<std::size_t>(prog->inequalities()));
-  prog->inequality(x.data(), g.data(), nullptr);
   const int per = prog->per_sample();
+  std::vector<double> g(static_cast<std::size_t>(per));
   const double R = 0.2 + 0.1;
   for (std::size_t k = 0; k < su.samples.size(); ++k) {
+    // Every row, screened out of the solver's program or not, with the samples' margin.
+    prog->rows_at(x.data(), su.samples[k], g.data(), true);
     const double s = su.samples[k].s;
     const double tight = s > 0.0 ? 0.97 : 1.0;
     const double V = tight * 0.5, W = tight * 1.5, A = tight * 0.5, D = tight * 3.0;
     const FlatOutput f = flat_at(sec, 1.0 + s * 2.0);
     const UnicycleState u = unicycle_from_flat(f, 0.0);
-    const double* row = g.data() + k * static_cast<std::size_t>(per);
+    const double* row = g.data();
     const double m = f.dz.squaredNorm(), q = cross(f.dz, f.ddz), G = m + 1e-4 * V * V;
     EXPECT_NEAR(row[0], (m - V * V) / (V * V), 1e-9) << k;
     EXPECT_NEAR(row[1], (q * q - W * W * m * m) / (W * W * G * G), 1e-9) << k;
@@ -527,7 +669,7 @@ TEST(SectionProgram, CurvatureRowsMovingStart) {
   const auto prog = su.program(false);
   check_program(
       su, *prog,
-      {.variables = 12, .per_sample = 4 + 2 + 2 + 3, .inequalities = 11 * 14 + 7, .equalities = 1});
+      {.variables = 12, .per_sample = 4 + 2 + 2 + 3, .inequalities = kept_rows(*prog, 14) + 7, .equalities = 1});
 }
 
 TEST(SectionProgram, CurvatureFromRestAddsTheStraightStart) {
@@ -538,7 +680,7 @@ TEST(SectionProgram, CurvatureFromRestAddsTheStraightStart) {
   su.problem.from = {{0.0, 0.0, 0.4}, {0.0, 0.0}};
   su.problem.max_curvature = kKappa;
   const auto prog = su.program(false);
-  check_program(su, *prog, {.variables = 12, .inequalities = 11 * 14 + 2 + 7, .equalities = 2});
+  check_program(su, *prog, {.variables = 12, .inequalities = kept_rows(*prog, 14) + 2 + 7, .equalities = 2});
 }
 
 TEST(SectionProgram, CurvatureInAFinalApproachFromRestWithGoalHeading) {
@@ -549,7 +691,7 @@ TEST(SectionProgram, CurvatureInAFinalApproachFromRestWithGoalHeading) {
   su.problem.goal_heading = -1.0;
   su.problem.max_curvature = kKappa;
   const auto prog = su.program(true);
-  check_program(su, *prog, {.per_sample = 6, .inequalities = 6 * 14 + 2 + 1 + 7, .equalities = 3});
+  check_program(su, *prog, {.per_sample = 6, .inequalities = kept_rows(*prog, 14) + 2 + 1 + 7, .equalities = 3});
 }
 
 TEST(SectionProgram, CurvatureInAFinalApproachWhileMoving) {

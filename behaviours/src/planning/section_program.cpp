@@ -23,6 +23,7 @@ constexpr double kHeadingScale = 0.1;  // m: the goal-heading rows are in units 
 constexpr double kStartSlack = 0.01;   // m: below the clearance a start already has
 constexpr int kReachChecks = 40;       // times along the horizon where a neighbour's reach is checked
 constexpr double kReachSlack = 1.05;   // on v_max: the limit holds at the samples, within tolerance between
+constexpr double kScreenSlack = 0.02;  // m, on top of the bounds on where the section can be, when screening rows
 
 // Knot j of the clamped uniform knot vector of n control points, degree p, on [0, 1].
 double knot(int j, int n, int p) { return j <= p ? 0.0 : (j >= n ? 1.0 : static_cast<double>(j - p) / (n - p)); }
@@ -120,6 +121,7 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
   }
   // Only what the section can reach is constrained.
   const double longest = final_ ? upper_bounds().back() : problem.horizon;
+  longest_ = longest;
   const double reach = problem.limits.v_max * longest + problem.radius + params.safety_margin + 0.5;
   // A start already closer than the clearance (noise, a late detection) is not infeasible:
   // the clearance asked starts from what the start has, less a little, and grows linearly to
@@ -171,6 +173,83 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
   extra_rows_ = (at_rest_ ? 2 : 0) + (goal_heading_ ? 1 : 0) + (n - 1) +
                 (deviation_on_points_ ? variables_ / 2 : 0);
   cache_others(0);
+  screen(0);
+}
+
+void SectionProgram::screen(std::size_t from_sample) {
+  // Wherever the section is feasible, z(t) at a sample lies in two discs: about the start,
+  // of radius v_max t (the speed rows on the derivative's control points bound |z'| all along,
+  // by the convex hull property), and, for a planned section bounded about its intuitive one,
+  // about the intuitive section's point, of radius max_deviation (the bound on the control
+  // points, extra_rows()). A clearance is 1-Lipschitz in the position: a row that holds with a
+  // disc's radius to spare at its centre holds all over the feasible set, and cannot bind.
+  // It is left out of the solver's program (SLSQP's subproblems grow with the rows), not out
+  // of the dense check (violation_at) that judges the result. The slacks cover the tolerances.
+  const std::size_t per = static_cast<std::size_t>(per_sample_);
+  keep_.resize(samples_.size() * per, 1);
+  first_row_.resize(samples_.size());
+  const Vector2d p0(problem_.from.pose.x, problem_.from.pose.y);
+  const double R = problem_.radius + params_.safety_margin;
+  const std::size_t others = problem_.neighbours.size() + 1;
+  const int p = basis_.degree();
+  struct Disc {
+    Vector2d centre;
+    double radius;
+  };
+  for (std::size_t k = from_sample; k < samples_.size(); ++k) {
+    const BasisSample& bs = samples_[k];
+    Disc discs[2] = {{p0, kReachSlack * problem_.limits.v_max * bs.s * longest_ + kScreenSlack}, {p0, 0.0}};
+    int count = 1;
+    if (deviation_on_points_) {
+      Vector2d zi = Vector2d::Zero();
+      for (int j = 0; j <= p; ++j)
+        zi += bs.value[0][static_cast<std::size_t>(j)] * problem_.intuitive->points[static_cast<std::size_t>(bs.first + j)];
+      discs[count++] = {zi, 1.05 * params_.max_deviation + kScreenSlack};
+    }
+    // Whether a row cannot bind: in some disc, `room(centre) - radius` is more than `needed`.
+    const auto holds = [&](const auto& room, double needed) {
+      for (int i = 0; i < count; ++i)
+        if (room(discs[i].centre) - discs[i].radius > needed) return true;
+      return false;
+    };
+    char* keep = keep_.data() + k * per;
+    // The rate rows stay. (The sampled speed row too, although the rows on the derivative's
+    // control points imply it: without its margin, the 32-robot swap jams.)
+    std::size_t slot = 4 + (problem_.max_curvature ? 2 : 0);
+    for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+      const Obstacle& o = problem_.obstacles[static_cast<std::size_t>(obstacles_[i])];
+      const double needed = clearances_[i] + (R - clearances_[i]) * bs.s;
+      keep[slot++] = !holds([&](const Vector2d& c) { return signed_distance(c, o); }, needed);
+    }
+    if (problem_.bounds) {
+      const auto& [lo, hi] = *problem_.bounds;
+      for (std::size_t w = 0; w < 4; ++w) {
+        if (!walls_[w]) continue;
+        const double needed = wall_clearances_[w] + (R - wall_clearances_[w]) * bs.s;
+        const auto room = [&](const Vector2d& c) {
+          const double r[4] = {c.x() - lo.x(), hi.x() - c.x(), c.y() - lo.y(), hi.y() - c.y()};
+          return r[w];
+        };
+        keep[slot++] = !holds(room, needed);
+      }
+    }
+    for (std::size_t i = 0; i < problem_.neighbours.size(); ++i) {
+      // A final section's neighbours move with its free duration: their rows stay.
+      const auto at = [&](const Vector2d& c) { return (c - others_[k * others + i].z).norm(); };
+      if (avoid_[i])
+        keep[slot++] = final_ || !holds(at, problem_.radius + problem_.neighbours[i].radius + params_.neighbour_margin);
+      if (connect_[i])
+        keep[slot++] = final_ || !holds([&](const Vector2d& c) { return -at(c); },
+                                        -(problem_.comm_range - params_.neighbour_margin));
+    }
+  }
+  int row = 0;
+  for (std::size_t k = 0; k < samples_.size(); ++k) {
+    first_row_[k] = row;
+    row += static_cast<int>(std::count(keep_.begin() + static_cast<std::ptrdiff_t>(k * per),
+                                       keep_.begin() + static_cast<std::ptrdiff_t>((k + 1) * per), 1));
+  }
+  sample_rows_ = row;
 }
 
 void SectionProgram::cache_others(std::size_t from_sample) {
@@ -191,6 +270,7 @@ void SectionProgram::add_samples(std::span<const BasisSample> more) {
   const std::size_t before = samples_.size();
   samples_.insert(samples_.end(), more.begin(), more.end());
   cache_others(before);
+  screen(before);
 }
 
 double SectionProgram::duration(const double* x) const { return final_ ? x[duration_var_] : problem_.horizon; }
@@ -376,7 +456,7 @@ double SectionProgram::cost(const double* x, double* grad) const {
 }
 
 void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double margin, double* out,
-                                 double* jac, const FlatOutput* others) const {
+                                 double* jac, const FlatOutput* others, const char* keep) const {
   const int p = basis_.degree();
   Vector2d Z[4];
   for (int d = 0; d < 4; ++d) {
@@ -385,8 +465,15 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
       Z[d] += bs.value[static_cast<std::size_t>(d)][static_cast<std::size_t>(j)] * cv.P[static_cast<std::size_t>(bs.first + j)];
     Z[d] *= cv.inv[d];
   }
-  int row = 0;
+  int row = 0, slot = 0;
+  // Whether the next row is screened out (it is skipped, not computed).
+  const auto skipped = [&] { return keep && !keep[slot]; };
   const auto emit = [&](const Row& r) {
+    if (skipped()) {
+      ++slot;
+      return;
+    }
+    ++slot;
     out[row] = r.g;
     if (jac) {
       double* J = jac + static_cast<std::ptrdiff_t>(row) * variables_;
@@ -468,6 +555,10 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
   // Clearance from obstacles and walls, in metres.
   const double R = problem_.radius + params_.safety_margin;
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+    if (skipped()) {
+      ++slot;
+      continue;
+    }
     const Distance dist = std::visit([&](const auto& s) { return signed_distance_with_gradient(z, s); },
                                      problem_.obstacles[static_cast<std::size_t>(obstacles_[i])]);
     Row g;
@@ -492,6 +583,10 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
   // Against sections that move with time: a neighbour's, or the robot's own intuitive one.
   const double t = problem_.start + bs.s * cv.T;
   const auto against = [&](const Section& other, const FlatOutput* known, double limit, bool keep_away) {
+    if (skipped()) {
+      ++slot;
+      return;
+    }
     const FlatOutput f = known ? *known : flat_at(other, t);
     const Vector2d delta = z - f.z;
     const double dist = std::max(delta.norm(), 1e-9);
@@ -609,15 +704,16 @@ void SectionProgram::extra_rows(const Curve& cv, double* out, double* jac) const
 
 void SectionProgram::inequality(const double* x, double* out, double* jac) const {
   const Curve cv = curve(x);
-  const std::ptrdiff_t per = per_sample_;
+  const std::size_t per = static_cast<std::size_t>(per_sample_);
   for (std::size_t k = 0; k < samples_.size(); ++k) {
-    const std::ptrdiff_t first = static_cast<std::ptrdiff_t>(k) * per;
+    const std::ptrdiff_t first = first_row_[k];
     // At the start the state is given (continuity): the limits there are the true ones.
     const double margin = samples_[k].s > 0.0 ? params_.sample_margin : 0.0;
     const FlatOutput* others = final_ ? nullptr : others_.data() + k * (problem_.neighbours.size() + 1);
-    sample_rows(cv, samples_[k], margin, out + first, jac ? jac + first * variables_ : nullptr, others);
+    sample_rows(cv, samples_[k], margin, out + first, jac ? jac + first * variables_ : nullptr, others,
+                keep_.data() + k * per);
   }
-  const std::ptrdiff_t first = static_cast<std::ptrdiff_t>(samples_.size()) * per;
+  const std::ptrdiff_t first = sample_rows_;
   extra_rows(cv, out + first, jac ? jac + first * variables_ : nullptr);
 }
 
@@ -711,6 +807,10 @@ void SectionProgram::chain_at_start(const Curve& cv, int d, const Vector2d& g, d
     jac[pt.var] += c * g.x();
     jac[pt.var + 1] += c * g.y();
   }
+}
+
+void SectionProgram::rows_at(const double* x, const BasisSample& at, double* out, bool with_margin) const {
+  sample_rows(curve(x), at, with_margin && at.s > 0.0 ? params_.sample_margin : 0.0, out, nullptr);
 }
 
 std::vector<double> SectionProgram::violation_at(const double* x, std::span<const BasisSample> sampling) const {

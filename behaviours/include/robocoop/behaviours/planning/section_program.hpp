@@ -22,9 +22,14 @@ class SectionProgram {
                  std::span<const BasisSample> samples, const BasisSample& at_start, bool final_approach);
 
   int variables() const { return variables_; }
-  int inequalities() const { return per_sample_ * static_cast<int>(samples_.size()) + extra_rows_; }
+  // The rows handed to the solver: per_sample() at each sample, less those screened out (see
+  // screen()), then the extra rows.
+  int inequalities() const { return sample_rows_ + extra_rows_; }
   int equalities() const { return 1 + (goal_heading_ ? 1 : 0) + (straight_start_ ? 1 : 0); }
-  int per_sample() const { return per_sample_; }
+  int per_sample() const { return per_sample_; }  // before screening
+  // Whether rows that cannot bind are screened out of the solver's program (a planned section
+  // bounded around its intuitive one).
+  bool screened() const { return deviation_on_points_; }
   bool final_approach() const { return final_; }
 
   // More points where the inequalities hold (where a solution broke them between samples).
@@ -45,6 +50,14 @@ class SectionProgram {
   // car's straight start from rest).
   void equality(const double* x, double* out, double* jac) const;
 
+  // Whether row `row` (0 .. per_sample() - 1) of constraint sample `sample` is in the solver's
+  // program (after screening).
+  bool kept(std::size_t sample, int row) const {
+    return keep_[sample * static_cast<std::size_t>(per_sample_) + static_cast<std::size_t>(row)] != 0;
+  }
+  // Every per-sample row at one point, screened or not, with the true limits (or, when
+  // `with_margin`, tightened by the sample margin as in inequality()): per_sample() values to out.
+  void rows_at(const double* x, const BasisSample& at, double* out, bool with_margin = false) const;
   // The largest violation of the true limits (no sample margin) at each point of `sampling`.
   std::vector<double> violation_at(const double* x, std::span<const BasisSample> sampling) const;
   // The largest violation of everything: the inequalities at `sampling`, the extra rows, |h|.
@@ -72,8 +85,11 @@ class SectionProgram {
   // The per-sample rows at one sample, written to out (and to jac, zeroed first, if not null).
   // `others`: the neighbours' and the intuitive section's flat outputs at the sample, when
   // known in advance (the duration is fixed); null: computed here.
+  // `keep`: per_sample_ flags, a row written only where set (null: every row).
   void sample_rows(const Curve& c, const BasisSample& b, double margin, double* out, double* jac,
-                   const FlatOutput* others = nullptr) const;
+                   const FlatOutput* others = nullptr, const char* keep = nullptr) const;
+  // The rows of samples from `from_sample` on that can bind within the deviation bound.
+  void screen(std::size_t from_sample);
   // For a section of fixed duration: the others' flat outputs at each constraint sample.
   void cache_others(std::size_t from_sample);
   void extra_rows(const Curve& c, double* out, double* jac) const;
@@ -98,8 +114,12 @@ class SectionProgram {
   std::vector<Point> points_;
   int variables_ = 0;
   int duration_var_ = -1;
+  double longest_ = 0.0;  // s: the longest the section can last
   int per_sample_ = 0;
   int extra_rows_ = 0;
+  int sample_rows_ = 0;          // per-sample rows kept, all samples together
+  std::vector<char> keep_;       // per sample, per_sample_ flags: the row is in the solver's program
+  std::vector<int> first_row_;   // per sample, its first row in the solver's program
   Eigen::Vector2d target_ = Eigen::Vector2d::Zero();  // where the time cost aims
   std::vector<int> obstacles_;  // indices of the obstacles within reach
   std::vector<double> clearances_;  // the clearance asked from each of them
