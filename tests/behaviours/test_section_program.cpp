@@ -373,6 +373,31 @@ TEST(SectionProgram, ScreenedRowsCannotBindWithinTheDeviationBound) {
   check_all_gradients(su, *prog, generic_x(*prog));
 }
 
+// A random section of a moving start's program (8 points, not final) that keeps to the speed
+// limit on its derivative's control points: each free point a step from the one before, as long
+// as the limit allows (or, one trial in three, a random share of it), toward `aim` on even
+// trials, anywhere on odd ones, each step a little turned.
+std::vector<double> at_the_speed_limit(const Rig& su, const SectionProgram& prog, const Vector2d& aim, int trial,
+                                       std::mt19937_64& rng) {
+  // c_i = p / (t_{i+p+1} - t_{i+1}) on the clamped uniform knots of 8 points, degree 3: the
+  // derivative's control points are c_i (P_{i+1} - P_i) / T.
+  const double c[7] = {15.0, 7.5, 5.0, 5.0, 5.0, 7.5, 15.0};
+  const double T = su.problem.horizon, v_max = su.problem.limits.v_max;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Vector2d to = trial % 2 == 0 ? aim : Vector2d(4.0 * u(rng) - 2.0, 4.0 * u(rng) - 2.0);
+  std::vector<double> x(static_cast<std::size_t>(prog.variables()));
+  Vector2d at = prog.section(prog.initial(nullptr).data()).points[1];
+  for (int i = 2; i < 8; ++i) {
+    Vector2d dir = to - at;
+    dir = dir.norm() > 1e-9 ? Vector2d(dir.normalized()) : Vector2d(1.0, 0.0);
+    dir = Eigen::Rotation2Dd(0.6 * (u(rng) - 0.5)) * dir;
+    at += (1.0 - 1e-9) * (trial % 3 == 0 ? u(rng) : 1.0) * v_max * T / c[i - 1] * dir;
+    x[static_cast<std::size_t>(2 * (i - 2))] = at.x();
+    x[static_cast<std::size_t>(2 * (i - 2) + 1)] = at.y();
+  }
+  return x;
+}
+
 TEST(SectionProgram, ScreenedRowsCannotBindWithinReachOfTheStart) {
   // Wherever the section keeps to the speed limit (the rows on the derivative's control
   // points), it is within v_max t of the start at time t, and every row left out of the
@@ -389,29 +414,13 @@ TEST(SectionProgram, ScreenedRowsCannotBindWithinReachOfTheStart) {
   const auto prog = su.program(false);
   ASSERT_FALSE(prog->screened());  // no deviation bound here
   const int per = prog->per_sample();
-  // c_i = p / (t_{i+p+1} - t_{i+1}) on the clamped uniform knots of 8 points, degree 3: the
-  // derivative's control points are c_i (P_{i+1} - P_i) / T.
-  const double c[7] = {15.0, 7.5, 5.0, 5.0, 5.0, 7.5, 15.0};
-  const double T = su.problem.horizon, v_max = su.problem.limits.v_max;
-  const Vector2d p1 = prog->section(prog->initial(nullptr).data()).points[1];
   const Vector2d targets[] = {{1.0, 0.55}, {1.3, -0.6}, {-1.0, 0.0}, {0.0, -1.2}, {0.0, 1.2}, {1.8, 0.15}, {-1.1, 0.9}};
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   int checked = 0;
   std::vector<double> rows(static_cast<std::size_t>(per));
   std::vector<double> g(static_cast<std::size_t>(prog->inequalities()));
   for (int trial = 0; trial < 400; ++trial) {
-    std::vector<double> x(static_cast<std::size_t>(prog->variables()));
-    const Vector2d aim = trial % 2 == 0 ? targets[(trial / 2) % std::size(targets)] : Vector2d(4.0 * u(rng) - 2.0, 4.0 * u(rng) - 2.0);
-    Vector2d at = p1;
-    for (int i = 2; i < 8; ++i) {
-      Vector2d dir = aim - at;
-      dir = dir.norm() > 1e-9 ? Vector2d(dir.normalized()) : Vector2d(1.0, 0.0);
-      dir = Eigen::Rotation2Dd(0.6 * (u(rng) - 0.5)) * dir;
-      at += (1.0 - 1e-9) * (trial % 3 == 0 ? u(rng) : 1.0) * v_max * T / c[i - 1] * dir;
-      x[static_cast<std::size_t>(2 * (i - 2))] = at.x();
-      x[static_cast<std::size_t>(2 * (i - 2) + 1)] = at.y();
-    }
+    const std::vector<double> x = at_the_speed_limit(su, *prog, targets[trial % std::size(targets)], trial, rng);
     // The section keeps to the limit on the derivative's control points: the last 7 rows.
     prog->inequality(x.data(), g.data(), nullptr);
     for (std::size_t r = g.size() - 7; r < g.size(); ++r) ASSERT_LE(g[r], 1e-9) << "trial " << trial << " speed row " << r;
@@ -543,7 +552,8 @@ TEST(SectionProgram, RowsMatchTheirFormulas) {
     const double* row = g.data();
     const double m = f.dz.squaredNorm(), q = cross(f.dz, f.ddz), G = m + 1e-4 * V * V;
     EXPECT_NEAR(row[0], (m - V * V) / (V * V), 1e-9) << k;
-    EXPECT_NEAR(row[1], (q * q - W * W * m * m) / (W * W * G * G), 1e-9) << k;
+    EXPECT_NEAR(row[1], (std::abs(q) - W * m) / (W * G), 1e-9) << k;
+    EXPECT_NEAR(row[2], (std::abs(f.dz.dot(f.ddz)) - A * std::sqrt(m)) / (A * std::sqrt(G)), 1e-9) << k;
     // Each rate row's sign is that of |rate| - limit.
     EXPECT_EQ(row[1] > 0.0, std::abs(u.twist.w) > W) << k;
     EXPECT_EQ(row[2] > 0.0, std::abs(u.dv) > A) << k;
@@ -628,14 +638,59 @@ TEST(SectionProgram, FinalDurationBounds) {
   ASSERT_EQ(static_cast<int>(lb.size()), prog->variables());
   EXPECT_NEAR(lb.back(), 2.0, 1e-12);
   EXPECT_NEAR(ub.back(), 12.0, 1e-12);
+  // The control points: within the reach the speed limit allows from the start over the
+  // longest duration, 1.05 v_max T_max (at most) on either side.
   for (std::size_t i = 0; i + 1 < lb.size(); ++i) {
-    EXPECT_LE(lb[i], -1e6);
-    EXPECT_GE(ub[i], 1e6);
+    const double start = i % 2 == 0 ? 0.0 : 0.0;  // the start is at the origin
+    EXPECT_LT(lb[i], start);
+    EXPECT_GT(ub[i], start);
+    EXPECT_GE(lb[i], start - 1.05 * 0.5 * 12.0 - 1e-9);
+    EXPECT_LE(ub[i], start + 1.05 * 0.5 * 12.0 + 1e-9);
   }
   su.problem.goal = Vector2d(0.1, 0.0);  // close: T_c / 2 and 4 T_p
   const auto near = su.program(true);
   EXPECT_NEAR(near->lower_bounds().back(), 0.25, 1e-12);
   EXPECT_NEAR(near->upper_bounds().back(), 8.0, 1e-12);
+}
+
+TEST(SectionProgram, BoundsHoldEverySectionWithinTheLimits) {
+  // The bounds on the control points are implied by the speed rows (and, planned about an
+  // intuitive section, by the deviation rows): every section that keeps to them is within the
+  // bounds, so the bounds change nothing but how far SLSQP's steps go.
+  Rig su;
+  const auto prog = su.program(false);
+  const auto lb = prog->lower_bounds(), ub = prog->upper_bounds();
+  std::mt19937_64 rng(9);
+  double width = 0.0;
+  for (std::size_t i = 0; i < lb.size(); ++i) width = std::max(width, ub[i] - lb[i]);
+  EXPECT_LT(width, 2.0 * 1.05 * 0.5 * 2.0);  // no wider than the reach over the horizon, both ways
+  for (int trial = 0; trial < 200; ++trial) {
+    const std::vector<double> x = at_the_speed_limit(su, *prog, Vector2d(std::cos(trial), std::sin(trial)), trial, rng);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      EXPECT_GE(x[i], lb[i]) << "trial " << trial << " variable " << i;
+      EXPECT_LE(x[i], ub[i]) << "trial " << trial << " variable " << i;
+    }
+  }
+  // About an intuitive section: also within max_deviation of its points (1.05 of it: the
+  // tolerance), so the bounds are the two boxes' intersection, which holds every point within
+  // max_deviation of the intuitive ones that the reach allows.
+  su.intuitive = prog->section(prog->initial(nullptr, 0.2).data());  // from this start, within its reach
+  su.problem.intuitive = &su.intuitive;
+  const auto planned = su.program(false);
+  ASSERT_TRUE(planned->screened());
+  const auto plo = planned->lower_bounds(), phi = planned->upper_bounds();
+  const double eps = su.params.max_deviation;
+  for (int i = 2; i < 8; ++i) {
+    for (int a = 0; a < 2; ++a) {
+      const std::size_t v = static_cast<std::size_t>(2 * (i - 2) + a);
+      const double q = su.intuitive.points[static_cast<std::size_t>(i)][a];
+      EXPECT_NEAR(plo[v], std::max(lb[v], q - 1.05 * eps), 1e-12) << i;
+      EXPECT_NEAR(phi[v], std::min(ub[v], q + 1.05 * eps), 1e-12) << i;
+      EXPECT_LE(plo[v], std::max(lb[v], q - eps)) << i;
+      EXPECT_GE(phi[v], std::min(ub[v], q + eps)) << i;
+      EXPECT_LT(plo[v], phi[v]) << i;
+    }
+  }
 }
 
 TEST(SectionProgram, WorstViolationCoversEveryKindOfRow) {

@@ -95,8 +95,11 @@ PlanOutcome FlatnessPlanner::solve(SectionProgram& program, std::vector<double>&
         inequalities, &counted, std::vector<double>(static_cast<std::size_t>(program.inequalities()), 0.1 * params_.tolerance));
     opt.add_equality_mconstraint(equalities, &counted,
                                  std::vector<double>(static_cast<std::size_t>(program.equalities()), 0.1 * params_.tolerance));
-    opt.set_lower_bounds(program.lower_bounds());
-    opt.set_upper_bounds(program.upper_bounds());
+    // The bounds hold the feasible set (SectionProgram::bounds): a start outside is moved in.
+    const std::vector<double> lo = program.lower_bounds(), hi = program.upper_bounds();
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::clamp(x[i], lo[i], hi[i]);
+    opt.set_lower_bounds(lo);
+    opt.set_upper_bounds(hi);
     opt.set_maxeval(std::min(params_.max_evaluations, budget - out.evaluations));
     opt.set_xtol_rel(1e-6);
     opt.set_ftol_abs(1e-9);

@@ -288,24 +288,45 @@ SectionProgram::Curve SectionProgram::curve(const double* x) const {
   return c;
 }
 
-std::vector<double> SectionProgram::lower_bounds() const {
-  std::vector<double> lb(static_cast<std::size_t>(variables_), -1e9);
-  if (final_) {
-    const Vector2d p0(problem_.from.pose.x, problem_.from.pose.y);
-    lb[static_cast<std::size_t>(duration_var_)] =
-        std::max(0.5 * problem_.update_period, (*problem_.goal - p0).norm() / problem_.limits.v_max);
-  }
-  return lb;
-}
+std::vector<double> SectionProgram::lower_bounds() const { return bounds(-1.0); }
 
-std::vector<double> SectionProgram::upper_bounds() const {
-  std::vector<double> ub(static_cast<std::size_t>(variables_), 1e9);
+std::vector<double> SectionProgram::upper_bounds() const { return bounds(1.0); }
+
+std::vector<double> SectionProgram::bounds(double side) const {
+  std::vector<double> b(static_cast<std::size_t>(variables_), side * 1e9);
+  const Vector2d p0(problem_.from.pose.x, problem_.from.pose.y);
   if (final_) {
-    const Vector2d p0(problem_.from.pose.x, problem_.from.pose.y);
     const double dist = (*problem_.goal - p0).norm();
-    ub[static_cast<std::size_t>(duration_var_)] = std::max(4.0 * problem_.horizon, 6.0 * dist / problem_.limits.v_max);
+    b[static_cast<std::size_t>(duration_var_)] =
+        side < 0.0 ? std::max(0.5 * problem_.update_period, dist / problem_.limits.v_max)
+                   : std::max(4.0 * problem_.horizon, 6.0 * dist / problem_.limits.v_max);
   }
-  return ub;
+  // Boxes that hold the feasible set, so that SLSQP's steps stay within them (its first step,
+  // on an identity Hessian, would go metres away): the speed rows on the derivative's control
+  // points put P_i within sum_j<i v_max T / c_j of P1 (P0 for a final section, whose P1 moves
+  // with the duration), and the deviation rows within max_deviation of the intuitive P_i.
+  const int n = basis_.control_points(), p = basis_.degree();
+  const double T = longest_;
+  const Vector2d from = final_ ? p0 : points_[1].fixed;
+  double reach = final_ ? kReachSlack * problem_.limits.v_max * T * (knot(1 + p + 1, n, p) - knot(1 + 1, n, p)) / p : 0.0;
+  for (int i = 2; i < n; ++i) {
+    reach += kReachSlack * problem_.limits.v_max * T * (knot(i - 1 + p + 1, n, p) - knot(i - 1 + 1, n, p)) / p;
+    const Point& pt = points_[static_cast<std::size_t>(i)];
+    if (pt.var < 0) continue;
+    for (int a = 0; a < 2; ++a) {
+      double edge = from[a] + side * reach;
+      if (deviation_on_points_) {
+        // The intersection, unless it is empty (an intuitive section off this start's reach:
+        // then the program is infeasible, and the reach alone bounds the solver's steps).
+        const double q = problem_.intuitive->points[static_cast<std::size_t>(i)][a];
+        const double e = 1.05 * params_.max_deviation;
+        const bool meets = q - e <= from[a] + reach && q + e >= from[a] - reach;
+        if (meets) edge = side < 0.0 ? std::max(edge, q - e) : std::min(edge, q + e);
+      }
+      b[static_cast<std::size_t>(pt.var + a)] = edge;
+    }
+  }
+  return b;
 }
 
 std::vector<double> SectionProgram::initial(const Section* warm, double turn) const {
@@ -326,6 +347,10 @@ std::vector<double> SectionProgram::initial(const Section* warm, double turn) co
     const double c = std::cos(turn), s = std::sin(turn);
     end = p1 + Vector2d(c * d.x() - s * d.y(), s * d.x() + c * d.y());
   }
+  // A warm start on this program's own basis and times (the planned step's intuitive section)
+  // is taken as it is: its control points, not a fit of them.
+  const bool same_basis = warm && warm->kind == Section::Kind::spline && !final_ && warm->count == n &&
+                          warm->degree == p && warm->start == problem_.start && warm->duration == T;
   const double xi1 = greville(1, n, p);
   // A car cannot take the straight line's corner at P1: its guess is the way it could drive.
   const bool along_arc = problem_.max_curvature && !(warm && warm->valid());
@@ -335,7 +360,9 @@ std::vector<double> SectionProgram::initial(const Section* warm, double turn) co
     if (pt.var < 0) continue;
     const double xi = greville(i, n, p);
     Vector2d guess;
-    if (warm && warm->valid()) {
+    if (same_basis) {
+      guess = warm->points[static_cast<std::size_t>(i)];
+    } else if (warm && warm->valid()) {
       guess = flat_at(*warm, problem_.start + xi * T).z;
     } else if (along_arc) {
       // Along it as the straight guess goes along the line (the whole way to a goal), at most
@@ -508,17 +535,25 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
   row_v.g = (m - V2) / V2;
   row_v.dz[1] = 2.0 * a / V2;
   emit(row_v);
-  // The rate limits as polynomial inequalities with no division by the speed, each divided
-  // by a positive normaliser that keeps it of order one down to rest (the quotient has the
-  // same sign): with G = m + eps,
-  //   |w| <= w_max:   (q^2 - w_max^2 m^2) / (w_max^2 G^2)
-  //   |v'| <= a_max:  (u^2 - a_max^2 m) / (a_max^2 G)
-  //   |w'| <= dw_max: (N^2 - dw_max^2 m^4) / (dw_max^2 G^4),  N = r m - 2 q u
-  // where m = |z'|^2, q = z' x z'', u = z'.z'', r = z' x z'''.
+  // The rate limits with no division by the speed, each divided by a positive normaliser (the
+  // quotient has the sign of |rate| - limit): with G = m + eps,
+  //   |w| <= w_max:   (|q| - w_max m) / (w_max G)                   (w = q / m)
+  //   |v'| <= a_max:  (|u| - a_max m^(1/2)) / (a_max G^(1/2))       (v' = u / m^(1/2))
+  //   |w'| <= dw_max: (|N| - dw_max m^2) / (dw_max V G^(3/2)),  N = r m - 2 q u   (w' = N / m^2)
+  // where m = |z'|^2, q = z' x z'', u = z'.z'', r = z' x z'''. The first two are
+  // |rate| / limit - 1 at speed, so the tolerance means the same down to about 1 % of v_max;
+  // the third is that times |z'| / V, which keeps it bounded as the speed goes to zero. They
+  // used to be the squares' quotients, (q^2 - w_max^2 m^2) / (w_max^2 G^2) and so on: where a
+  // trial step of the solver nearly stopped the section, those reached 1e5 (the w' one as 1/m^2),
+  // and SLSQP's line search and Hessian update stalled on them; the planned step's evaluations
+  // at p90 went from about 170 to 70 (docs/PERFORMANCE.md). The kinks of |.| lie where the row
+  // holds strictly.
+  const double sign_q = q < 0.0 ? -1.0 : 1.0, sign_u = u < 0.0 ? -1.0 : 1.0;
+  const double root_G = std::sqrt(G), root_m = std::sqrt(m);
   {
-    const double F = q * q - W * W * m * m, H = W * W * G * G;
-    const Vector2d Fa = 2.0 * q * perp_a(b) - 4.0 * W * W * m * a, Fb = 2.0 * q * perp_b(a);
-    const Vector2d Ha = W * W * 4.0 * G * a;
+    const double F = sign_q * q - W * m, H = W * G;
+    const Vector2d Fa = sign_q * perp_a(b) - 2.0 * W * a, Fb = sign_q * perp_b(a);
+    const Vector2d Ha = 2.0 * W * a;
     Row w;
     w.g = F / H;
     w.dz[1] = (Fa * H - F * Ha) / (H * H);
@@ -526,9 +561,9 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
     emit(w);
   }
   {
-    const double F = u * u - A * A * m, H = A * A * G;
-    const Vector2d Fa = 2.0 * u * b - 2.0 * A * A * a, Fb = 2.0 * u * a;
-    const Vector2d Ha = A * A * 2.0 * a;
+    const double F = sign_u * u - A * root_m, H = A * root_G;
+    const Vector2d Fa = sign_u * b - (root_m > 0.0 ? Vector2d(A / root_m * a) : Vector2d::Zero()), Fb = sign_u * a;
+    const Vector2d Ha = A / root_G * a;
     Row dv;
     dv.g = F / H;
     dv.dz[1] = (Fa * H - F * Ha) / (H * H);
@@ -537,18 +572,18 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
   }
   {
     const double N = r * m - 2.0 * q * u;
+    const double sign_N = N < 0.0 ? -1.0 : 1.0;
     const Vector2d dNa = m * perp_a(c) + 2.0 * r * a - 2.0 * u * perp_a(b) - 2.0 * q * b;
     const Vector2d dNb = -2.0 * u * perp_b(a) - 2.0 * q * a;
     const Vector2d dNc = m * perp_b(a);
-    const double G2 = G * G;
-    const double F = N * N - D * D * m * m * m * m, H = D * D * G2 * G2;
-    const Vector2d Fa = 2.0 * N * dNa - 8.0 * D * D * m * m * m * a;
-    const Vector2d Ha = D * D * 8.0 * G2 * G * a;
+    const double F = sign_N * N - D * m * m, H = D * V * G * root_G;
+    const Vector2d Fa = sign_N * dNa - 4.0 * D * m * a;
+    const Vector2d Ha = 3.0 * D * V * root_G * a;
     Row dw;
     dw.g = F / H;
     dw.dz[1] = (Fa * H - F * Ha) / (H * H);
-    dw.dz[2] = 2.0 * N * dNb / H;
-    dw.dz[3] = 2.0 * N * dNc / H;
+    dw.dz[2] = sign_N * dNb / H;
+    dw.dz[3] = sign_N * dNc / H;
     emit(dw);
   }
   if (problem_.max_curvature) curvature_rows(a, b, tight * *problem_.max_curvature, G, emit);

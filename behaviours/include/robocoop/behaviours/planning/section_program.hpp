@@ -80,6 +80,8 @@ class SectionProgram {
     double curvature = 0.0;  // 1/m
     double length = 0.0;     // m
   };
+  // The lower (side -1) or upper (side +1) bounds on the variables.
+  std::vector<double> bounds(double side) const;
   Arc car_arc(const Eigen::Vector2d& from, const Eigen::Vector2d& end) const;
   Curve curve(const double* x) const;
   // The per-sample rows at one sample, written to out (and to jac, zeroed first, if not null).
