@@ -91,6 +91,7 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
   }
 
   if (prepare) {
+    braking_ = false;
     // Intuitive step: obstacles only, from the state the executed section reaches at tau_{k+1}.
     const Reference now_ref = behaviours::reference_at(current_, in.now, in.estimate.theta);
     const Eigen::Vector2d drift(in.estimate.x - now_ref.pose.x, in.estimate.y - now_ref.pose.y);
@@ -181,7 +182,8 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
       if (o.solved) {
         next_ = o.section;
       } else {
-        next_ = behaviours::braking_section(from_, next_start_, brake, Tc, turn_brake);
+        // No section keeps clear of the neighbours from tau_{k+1}: brake now, not at tau_{k+1}.
+        brake_now(in);
         ++stats.failures;
         notices.push_back({"planner_fallback", "planned section: " + o.failure});
       }
@@ -189,7 +191,43 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
       next_ = intuitive_;  // a turn in place keeps the robot where it is: no conflict to resolve
     }
   }
+  // A neighbour that announces it brakes will do so (it is not a plan it may still change): if
+  // what this robot executes runs into it, this robot brakes too, now, rather than at its next
+  // planned step (robocoop's addition, docs/planning.md: the neighbours' intuitive sections,
+  // which the planned step keeps clear of, do not say when one of them falls back).
+  if (!braking_ && runs_into_braking(in)) {
+    brake_now(in);
+    notices.push_back({"planner_fallback", "a neighbour brakes in the way"});
+  }
   return behaviours::reference_at(current_, in.now, in.estimate.theta);
+}
+
+void FlatnessNavigator::brake_now(const Inputs& in) {
+  // Braking from where the reference is now (half a period sooner than at tau_{k+1}), and what
+  // the robot broadcasts as its intention from here is the braking, not the intuitive section
+  // the neighbours would go on expecting.
+  const double Tc = timing_.strategy_period, brake = in.limits.a_max, turn_brake = in.limits.dw_max;
+  const Reference now_ref = behaviours::reference_at(current_, in.now, in.estimate.theta);
+  current_ = behaviours::braking_section(now_ref, in.now, brake, next_start_ - in.now, turn_brake);
+  from_ = behaviours::reference_at(current_, next_start_, in.estimate.theta);
+  next_ = behaviours::braking_section(from_, next_start_, brake, Tc, turn_brake);
+  intuitive_ = next_;
+  planned_ = true;
+  braking_ = true;
+}
+
+bool FlatnessNavigator::runs_into_braking(const Inputs& in) const {
+  constexpr int kChecks = 20;
+  for (const NeighbourSection& n : in.neighbours) {
+    if (n.section.kind != Section::Kind::braking) continue;
+    const double apart = config_.planning_radius() + n.radius;
+    for (int k = 0; k <= kChecks; ++k) {
+      const double t = in.now + timing_.horizon * k / kChecks;
+      const Section& own = t < next_start_ ? current_ : next_;
+      if ((behaviours::flat_at(own, t).z - behaviours::flat_at(n.section, t).z).norm() < apart) return true;
+    }
+  }
+  return false;
 }
 
 std::optional<Eigen::Vector2d> FlatnessNavigator::way_out(const Inputs& in, const Eigen::Vector2d& at,

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace robocoop::agents {
@@ -33,6 +34,7 @@ struct Drive {
   Pose2 pose;
   double now = 0.0;
   std::vector<Reference> refs;
+  std::vector<NeighbourSection> neighbours;  // what the robot has received from the others
 
   // Steps the navigator every control period for `seconds`, the robot on its reference.
   void run(double seconds, const Eigen::Vector2d& goal, std::span<const Obstacle> obstacles = {},
@@ -45,6 +47,7 @@ struct Drive {
       in.objective = goal;
       in.goal_heading = heading;
       in.obstacles = obstacles;
+      in.neighbours = neighbours;
       const Reference r = nav.step(in, notices, stats);
       refs.push_back(r);
       pose = r.pose;
@@ -77,6 +80,52 @@ TEST(FlatnessNavigator, DrivesToTheGoalAndStopsOnItWithinTheLimits) {
   double fastest = 0.0;
   for (const Reference& r : d.refs) fastest = std::max(fastest, r.twist.v);
   EXPECT_GT(fastest, 0.9 * lim.v_max);
+}
+
+// How many notices of a kind and detail there are.
+std::size_t count_notices(const std::vector<FlatnessNavigator::Notice>& notices, const std::string& detail) {
+  return static_cast<std::size_t>(std::count_if(notices.begin(), notices.end(), [&](const FlatnessNavigator::Notice& n) {
+    return n.kind == "planner_fallback" && n.detail == detail;
+  }));
+}
+
+TEST(FlatnessNavigator, BrakesAtOnceWhenANeighbourAnnouncesBrakingInItsWay) {
+  // Under way at speed, it learns that a neighbour stands braking 0.9 m ahead, on its section:
+  // it brakes at that very control step (not at its next planned step), says so, and
+  // announces the braking as its own intention.
+  Drive d;
+  d.run(4.0, {10.0, 0.0});
+  ASSERT_GT(d.refs.back().twist.v, 0.4);
+  const Eigen::Vector2d ahead(d.pose.x + 0.9, d.pose.y);
+  NeighbourSection n;
+  n.id = 7;
+  n.section = behaviours::braking_section({{ahead.x(), ahead.y(), M_PI}, {0.0, 0.0}}, d.now, 0.5, 10.0);
+  d.neighbours = {n};
+  const std::size_t before = d.refs.size();
+  d.run(0.04, {10.0, 0.0});
+  EXPECT_EQ(count_notices(d.notices, "a neighbour brakes in the way"), 1u);
+  EXPECT_EQ(d.nav.intuitive().kind, behaviours::Section::Kind::braking);
+  d.run(1.5, {10.0, 0.0});
+  // From the first step on, the speed only falls, at about a_max, to rest.
+  const behaviours::MotionLimits lim;
+  for (std::size_t k = before + 1; k < d.refs.size(); ++k) {
+    EXPECT_LE(d.refs[k].twist.v, d.refs[k - 1].twist.v + 1e-9) << k;
+    EXPECT_GE(d.refs[k].twist.v, d.refs[k - 1].twist.v - lim.a_max * RobotTiming{}.control_dt * 1.01) << k;
+  }
+  EXPECT_NEAR(d.refs.back().twist.v, 0.0, 1e-9);
+  EXPECT_GT(ahead.x() - d.pose.x, 0.4 - 1e-6);  // it stopped short of the neighbour
+}
+
+TEST(FlatnessNavigator, ABrakingNeighbourOffItsWayChangesNothing) {
+  // The same neighbour, braking 2 m to the side: no reason to stop.
+  Drive d;
+  d.run(4.0, {10.0, 0.0});
+  NeighbourSection n;
+  n.section = behaviours::braking_section({{d.pose.x + 0.6, d.pose.y + 2.0, M_PI}, {0.0, 0.0}}, d.now, 0.5, 10.0);
+  d.neighbours = {n};
+  d.run(1.0, {10.0, 0.0});
+  EXPECT_EQ(count_notices(d.notices, "a neighbour brakes in the way"), 0u);
+  EXPECT_GT(d.refs.back().twist.v, 0.4);
 }
 
 TEST(FlatnessNavigator, ArrivesFacingTheGoalHeadingWhenGiven) {

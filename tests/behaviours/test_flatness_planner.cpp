@@ -245,8 +245,11 @@ TEST(FlatnessPlanner, StartInsideAnObstacleFailsWithFiniteSection) {
   EXPECT_TRUE(dense(out.section, 0.0).finite);
 }
 
-TEST(FlatnessPlanner, CoincidentNeighbourFailsWithFiniteSection) {
-  // A neighbour on the robot's own position, staying there: separation cannot hold at tau.
+TEST(FlatnessPlanner, ANeighbourAlreadyTooCloseIsLeftBehindNotInfeasible) {
+  // A neighbour on the robot's own position, staying there: the separation cannot hold at tau,
+  // so it is asked from what the start has and grows to the full one by the end of the horizon
+  // (as for an obstacle). The section moves off and ends the full separation away; before, the
+  // program was infeasible for good and two robots that came too close stood braking.
   const FlatnessPlanner planner{FlatnessPlannerParams{}};
   PlanningProblem p = base_problem();
   std::vector<PlannedNeighbour> nb(1);
@@ -254,10 +257,14 @@ TEST(FlatnessPlanner, CoincidentNeighbourFailsWithFiniteSection) {
   nb[0].avoid = true;
   p.neighbours = nb;
   const PlanOutcome out = planner.plan(p);
-  EXPECT_FALSE(out.solved);
-  EXPECT_FALSE(out.failure.empty());
+  ASSERT_TRUE(out.solved) << out.failure;
   EXPECT_TRUE(finite_points(out.section));
   EXPECT_TRUE(dense(out.section, 0.0).finite);
+  const double full = p.radius + nb[0].radius + FlatnessPlannerParams{}.neighbour_margin;
+  const double end = out.section.end();
+  EXPECT_GE(flat_at(out.section, end).z.norm(), full - 1e-2);
+  // Half way it is at least half as far as the full separation asks (the bound grows linearly).
+  EXPECT_GE(flat_at(out.section, out.section.start + 0.5 * out.section.duration).z.norm(), 0.5 * full - 2e-2);
 }
 
 TEST(FlatnessPlanner, PlannedStepKeepsSeparationFromAHeadOnNeighbour) {

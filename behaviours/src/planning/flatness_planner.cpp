@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "robocoop/behaviours/planning/section_program.hpp"
 
@@ -33,6 +34,18 @@ void equalities(unsigned m, double* result, unsigned n, const double* x, double*
   (void)m;
   (void)n;
   static_cast<Counted*>(data)->program->equality(x, result, grad);
+}
+
+// The worst violation of the solver's own program at x: its rows at its samples, and |h|.
+double program_violation(const SectionProgram& program, const double* x) {
+  std::vector<double> g(static_cast<std::size_t>(program.inequalities()));
+  std::vector<double> h(static_cast<std::size_t>(program.equalities()));
+  program.inequality(x, g.data(), nullptr);
+  program.equality(x, h.data(), nullptr);
+  double worst = 0.0;
+  for (double v : g) worst = std::max(worst, v);
+  for (double v : h) worst = std::max(worst, std::abs(v));
+  return worst;
 }
 
 }  // namespace
@@ -85,6 +98,8 @@ PlanOutcome FlatnessPlanner::plan(const PlanningProblem& problem, const Section*
 PlanOutcome FlatnessPlanner::solve(SectionProgram& program, std::vector<double>& x, int budget) const {
   PlanOutcome out;
   const double accept = 10.0 * params_.tolerance;
+  constexpr double kProgress = 0.9;  // a round that leaves its rows broken by more than this share of the last's has stalled
+  double previous_own = std::numeric_limits<double>::infinity();
   // Between the samples a solution may break a limit: where it does (at ten times the samples)
   // the constraints are added there and the solve resumed, twice at most.
   for (int round = 0;; ++round) {
@@ -129,7 +144,13 @@ PlanOutcome FlatnessPlanner::solve(SectionProgram& program, std::vector<double>&
       out.cost = program.cost(x.data(), nullptr);
       return out;
     }
-    const std::vector<double> v = program.violation_at(x.data(), dense_);
+    // A solve resumes (with more samples where a limit breaks between them) while it makes
+    // progress: SLSQP, restarted, may go on from where it stalled; but once a round has left
+    // its own rows as broken as the round before did, another would too.
+    const double own = program_violation(program, x.data());
+    const bool stalled = own > accept && own > kProgress * previous_own;
+    previous_own = own;
+    const std::vector<double> v = stalled ? std::vector<double>{} : program.violation_at(x.data(), dense_);
     std::vector<BasisSample> more;
     for (std::size_t k = 0; k < v.size() && more.size() < 8; ++k) {
       const bool peak = v[k] > 0.5 * accept && (k == 0 || v[k] >= v[k - 1]) && (k + 1 == v.size() || v[k] >= v[k + 1]);

@@ -166,6 +166,11 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
       far = far || d + travel >= problem.comm_range - params.neighbour_margin;
     }
     avoid_.push_back(nb.avoid && near);
+    // As for obstacles, a start already closer than the separation asks it from what it has
+    // (less a little), growing to the full one at the end of the horizon: otherwise two robots
+    // that came too close could never plan apart again, and would stand braking for good.
+    const double apart = problem.radius + nb.radius + params.neighbour_margin;
+    separations_.push_back(std::min(apart, (flat_at(nb.trajectory, problem.start).z - p0).norm() - kStartSlack));
     connect_.push_back(nb.stay_connected && far);
     per_sample_ += (avoid_.back() ? 1 : 0) + (connect_.back() ? 1 : 0);
   }
@@ -236,8 +241,7 @@ void SectionProgram::screen(std::size_t from_sample) {
     for (std::size_t i = 0; i < problem_.neighbours.size(); ++i) {
       // A final section's neighbours move with its free duration: their rows stay.
       const auto at = [&](const Vector2d& c) { return (c - others_[k * others + i].z).norm(); };
-      if (avoid_[i])
-        keep[slot++] = final_ || !holds(at, problem_.radius + problem_.neighbours[i].radius + params_.neighbour_margin);
+      if (avoid_[i]) keep[slot++] = final_ || !holds(at, separation(i, bs.s));
       if (connect_[i])
         keep[slot++] = final_ || !holds([&](const Vector2d& c) { return -at(c); },
                                         -(problem_.comm_range - params_.neighbour_margin));
@@ -250,6 +254,11 @@ void SectionProgram::screen(std::size_t from_sample) {
                                        keep_.begin() + static_cast<std::ptrdiff_t>((k + 1) * per), 1));
   }
   sample_rows_ = row;
+}
+
+double SectionProgram::separation(std::size_t neighbour, double s) const {
+  const double full = problem_.radius + problem_.neighbours[neighbour].radius + params_.neighbour_margin;
+  return separations_[neighbour] + (full - separations_[neighbour]) * s;
 }
 
 void SectionProgram::cache_others(std::size_t from_sample) {
@@ -636,7 +645,7 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
   for (std::size_t i = 0; i < problem_.neighbours.size(); ++i) {
     const PlannedNeighbour& nb = problem_.neighbours[i];
     const FlatOutput* known = others ? others + i : nullptr;
-    if (avoid_[i]) against(nb.trajectory, known, problem_.radius + nb.radius + params_.neighbour_margin, true);
+    if (avoid_[i]) against(nb.trajectory, known, separation(i, bs.s), true);
     if (connect_[i]) against(nb.trajectory, known, problem_.comm_range - params_.neighbour_margin, false);
   }
   if (problem_.intuitive && !deviation_on_points_)

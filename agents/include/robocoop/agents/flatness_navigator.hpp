@@ -70,6 +70,10 @@ class FlatnessNavigator {
   // first, a car plans a forward section (its curvature bound makes it an arc), and brakes
   // when none is found.
   bool turns_in_place() const { return !config_.car_like; }
+  // Brakes from now to rest, and announces it (the fallback).
+  void brake_now(const Inputs& in);
+  // Whether what the robot executes comes within reach of a neighbour's braking section.
+  bool runs_into_braking(const Inputs& in) const;
   // The section executing is a final approach to `goal` that goes on past tau_{k+1}.
   bool final_toward(const Eigen::Vector2d& goal) const;
   // At `at`, within the clearance of an obstacle and facing it: the direction to turn to.
@@ -85,6 +89,7 @@ class FlatnessNavigator {
   double next_start_ = 0.0;     // tau_{k+1}: the start of the section being prepared
   double plan_at_ = 0.0;        // tau_k + T_c / 2: when the planned step runs
   bool planned_ = false;        // the planned step of this period is done
+  bool braking_ = false;        // braking since a fallback in this period
   behaviours::Reference from_;  // the state at next_start_
   behaviours::Section current_;
   behaviours::Section intuitive_;

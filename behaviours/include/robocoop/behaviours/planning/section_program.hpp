@@ -128,6 +128,9 @@ class SectionProgram {
   std::array<bool, 4> walls_{};  // within reach: left, right, bottom, top
   std::array<double, 4> wall_clearances_{};
   std::vector<bool> avoid_, connect_;  // per neighbour: whether its rows are in
+  std::vector<double> separations_;    // per neighbour: the separation asked at the start
+  // The separation asked from a neighbour at sample s: from what the start has to the full one.
+  double separation(std::size_t neighbour, double s) const;
   std::vector<FlatOutput> others_;     // per sample: neighbours', then the intuitive section's
 };
 
