@@ -4,7 +4,7 @@ target_link_libraries(robocoop_bench_stepping PRIVATE robocoop_experiments bench
 add_executable(robocoop_bench_engine bench_engine.cpp)
 target_link_libraries(robocoop_bench_engine PRIVATE robocoop_experiments benchmark::benchmark robocoop_options)
 add_executable(robocoop_bench_planner bench_planner.cpp)
-target_link_libraries(robocoop_bench_planner PRIVATE robocoop_behaviours benchmark::benchmark robocoop_options)
+target_link_libraries(robocoop_bench_planner PRIVATE robocoop_behaviours NLopt::nlopt benchmark::benchmark robocoop_options)
 add_executable(robocoop_bench_tracking bench_tracking.cpp)
 target_link_libraries(robocoop_bench_tracking PRIVATE robocoop_behaviours benchmark::benchmark robocoop_options)
 add_executable(robocoop_bench_localisation bench_localisation.cpp)

@@ -5,6 +5,7 @@
 // median and p99 are over a spread of problems, not one problem repeated. Counters p50_ms and
 // p99_ms are over every solve of the run; docs/PERFORMANCE.md has the figures.
 #include <benchmark/benchmark.h>
+#include <nlopt.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -131,6 +132,59 @@ void BM_PlannedSection(benchmark::State& state) { solve_cases(state, true); }
 // The intuitive step of the same cases: obstacles only.
 void BM_IntuitiveSection(benchmark::State& state) { solve_cases(state, false); }
 
+// What one evaluation of NLopt's SLSQP costs as the rows grow, at the standard case's 12
+// variables: a smooth convex cost and `rows` linear inequalities (some of them active at the
+// solution), solved from the same start. The counter us_per_eval is the whole solve's time
+// over its evaluations: the reason rows that cannot bind are screened out (docs/planning.md).
+void BM_SlsqpRows(benchmark::State& state) {
+  const unsigned n = 12;
+  const int rows = static_cast<int>(state.range(0));
+  struct Data {
+    int evaluations = 0;
+  } data;
+  const auto cost = [](unsigned k, const double* x, double* grad, void* d) {
+    ++static_cast<Data*>(d)->evaluations;
+    double f = 0.0;
+    for (unsigned i = 0; i < k; ++i) {
+      const double e = x[i] - 1.0 - 0.1 * i;
+      f += e * e + 0.1 * std::pow(x[i], 4);
+      if (grad) grad[i] = 2.0 * e + 0.4 * std::pow(x[i], 3);
+    }
+    return f;
+  };
+  const auto linear = [](unsigned m, double* out, unsigned k, const double* x, double* jac, void*) {
+    for (unsigned j = 0; j < m; ++j) {
+      double g = -3.0 - 0.01 * j;
+      for (unsigned i = 0; i < k; ++i) {
+        const double a = std::sin(1.0 + 0.37 * j + 0.11 * i);
+        g += a * x[i];
+        if (jac) jac[j * k + i] = a;
+      }
+      out[j] = g;
+    }
+  };
+  double seconds = 0.0;
+  for (auto _ : state) {
+    nlopt::opt opt(nlopt::LD_SLSQP, n);
+    opt.set_min_objective(cost, &data);
+    opt.add_inequality_mconstraint(linear, nullptr, std::vector<double>(static_cast<std::size_t>(rows), 1e-4));
+    opt.set_maxeval(150);
+    opt.set_xtol_rel(1e-6);
+    std::vector<double> x(n, 0.0);
+    double f = 0.0;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      opt.optimize(x, f);
+    } catch (const std::exception&) {
+    }
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["us_per_eval"] = 1e6 * seconds / std::max(1, data.evaluations);
+  state.counters["evals"] = static_cast<double>(data.evaluations) / static_cast<double>(state.iterations());
+}
+
+BENCHMARK(BM_SlsqpRows)->ArgName("rows")->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlannedSection)->ArgName("smoothness_e3")->Arg(1)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(2048);
 BENCHMARK(BM_IntuitiveSection)->ArgName("smoothness_e3")->Arg(1)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(2048);
 

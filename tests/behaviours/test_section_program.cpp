@@ -244,7 +244,9 @@ TEST(SectionProgram, MovingStartWithObstaclesAndWalls) {
   const int kept = kept_rows(*prog, 14);
   EXPECT_LT(kept, 9 * 14);
   EXPECT_GT(kept, 4 * 14);
-  check_program(su, *prog, {.variables = 12, .per_sample = 4 + 2 + 3, .inequalities = kept + 7, .equalities = 1});  // + the 7 derivative control points
+  // Extra rows: the 7 derivative control points. (At 0.3 m/s it cannot stop within T_c, so no
+  // heading cone: UnderWayItCannotStopAndGoBackTheWayItCame.)
+  check_program(su, *prog, {.variables = 12, .per_sample = 4 + 2 + 3, .inequalities = kept + 7, .equalities = 1});
 }
 
 TEST(SectionProgram, StartAtRest) {
@@ -252,10 +254,68 @@ TEST(SectionProgram, StartAtRest) {
   su.use_obstacles();
   su.problem.from = {{0.0, 0.0, 0.4}, {0.0, 0.0}};
   const auto prog = su.program(false);
-  // Two extra rows: + forward start, + |z''(0)| <= a_max.
+  // Extra rows: + forward start, + |z''(0)| <= a_max, + the departure within w_max t of the
+  // heading at the 3 samples of [0, T_c] (t = 2/13, 4/13, 6/13 s).
   const int kept = kept_rows(*prog, 14);
   EXPECT_LT(kept, 9 * 14);
-  check_program(su, *prog, {.variables = 12, .inequalities = kept + 2 + 7, .equalities = 1});
+  check_program(su, *prog, {.variables = 12, .inequalities = kept + 2 + 3 + 7, .equalities = 1});
+}
+
+TEST(SectionProgram, FromRestItSetsOffWithinTheTurnItCanMake) {
+  // From rest facing +x: a section that sets off backwards (z''(0) = 0, so the rows at the start
+  // hold) breaks the departure rows; one that sets off forward, or turning within w_max t,
+  // keeps them.
+  Rig su;
+  su.problem.from = {{0.0, 0.0, 0.0}, {0.0, 0.0}};
+  const auto prog = su.program(false);
+  std::vector<double> g(static_cast<std::size_t>(prog->inequalities()));
+  // The departure rows come after the sampled rows and the two start rows, before the speed rows.
+  const std::size_t first = g.size() - 7 - 3;
+  const auto departure = [&](const Vector2d& way, double bend) {
+    std::vector<double> x(static_cast<std::size_t>(prog->variables()));
+    for (int i = 2; i < 8; ++i) {
+      const double u = (i - 2) / 5.0;  // P2 on P0 (z''(0) = 0), then along `way`, bending
+      const Vector2d p = u * 0.9 * way + bend * u * u * Vector2d(-way.y(), way.x());
+      x[static_cast<std::size_t>(2 * (i - 2))] = p.x();
+      x[static_cast<std::size_t>(2 * (i - 2) + 1)] = p.y();
+    }
+    prog->inequality(x.data(), g.data(), nullptr);
+    double worst = -1e9;
+    for (std::size_t r = first; r < first + 3; ++r) worst = std::max(worst, g[r]);
+    return worst;
+  };
+  EXPECT_GT(departure({-1.0, 0.0}, 0.0), 0.5);  // backwards
+  EXPECT_GT(departure({0.0, 1.0}, 0.0), 0.1);   // sideways
+  EXPECT_LE(departure({1.0, 0.0}, 0.0), 0.0);   // forward
+  EXPECT_LE(departure({1.0, 0.0}, 0.1), 0.0);   // forward, bending a little
+  check_all_gradients(su, *prog, generic_x(*prog));
+}
+
+TEST(SectionProgram, UnderWayItCannotStopAndGoBackTheWayItCame) {
+  // Moving along +x slowly enough to stop within T_c (0.2 m/s, a_max T_c = 0.25 m/s), a section
+  // that stops and comes back along the same line turns at no rate (z' x z'' = 0 all along), so
+  // only the heading cone sees its flip.
+  Rig su;
+  su.problem.from = {{0.0, 0.0, 0.0}, {0.2, 0.0}};
+  const auto prog = su.program(false);
+  ASSERT_EQ(prog->inequalities(), kept_rows(*prog, 14) + 3 + 7);  // + the cone at 3 samples
+  su.problem.from = {{0.0, 0.0, 0.0}, {0.3, 0.0}};
+  EXPECT_EQ(su.program(false)->inequalities(), kept_rows(*su.program(false), 14) + 7);  // too fast to stop: none
+  su.problem.from = {{0.0, 0.0, 0.0}, {0.2, 0.0}};
+  const Vector2d p1 = prog->section(prog->initial(nullptr).data()).points[1];
+  std::vector<double> x(static_cast<std::size_t>(prog->variables()));
+  for (int i = 2; i < 8; ++i) x[static_cast<std::size_t>(2 * (i - 2))] = p1.x() - 0.15 * (i - 1);  // back along -x
+  std::vector<double> g(static_cast<std::size_t>(prog->inequalities()));
+  prog->inequality(x.data(), g.data(), nullptr);
+  double worst = -1e9;
+  for (std::size_t r = g.size() - 7 - 3; r < g.size() - 7; ++r) worst = std::max(worst, g[r]);
+  EXPECT_GT(worst, 0.1);
+  // The rate rows at the samples do not see it: the turn rate is zero everywhere.
+  std::vector<double> rows(static_cast<std::size_t>(prog->per_sample()));
+  for (const BasisSample& b : su.samples) {
+    prog->rows_at(x.data(), b, rows.data());
+    EXPECT_LE(rows[1], 0.0) << b.s;  // (|q| - w_max m) / (w_max G) with q = 0
+  }
 }
 
 TEST(SectionProgram, FinalApproachWithFreeDuration) {
@@ -284,7 +344,9 @@ TEST(SectionProgram, FinalApproachFromRestWithGoalHeading) {
   su.problem.goal = Vector2d(0.5, -0.3);
   su.problem.goal_heading = -1.0;
   const auto prog = su.program(true);
-  check_program(su, *prog, {.inequalities = 4 * 14 + 2 + 1 + 7, .equalities = 2});
+  // The departure rows at the 5 samples within T_c of the start at the shortest duration
+  // (d / v_max = 1.17 s: s T <= 0.5 for s = 1/13 .. 5/13).
+  check_program(su, *prog, {.inequalities = 4 * 14 + 2 + 5 + 1 + 7, .equalities = 2});
 }
 
 TEST(SectionProgram, FinalApproachWithANeighbourMovesWithTheDuration) {

@@ -175,7 +175,26 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
     per_sample_ += (avoid_.back() ? 1 : 0) + (connect_.back() ? 1 : 0);
   }
   // The speed limit also on the derivative's control points (n - 1 rows, below).
-  extra_rows_ = (at_rest_ ? 2 : 0) + (goal_heading_ ? 1 : 0) + (n - 1) +
+  if (!problem.max_curvature && v0 < 0.5 * problem.limits.a_max * problem.update_period) {
+    // The heading at a time t of the executed part can be at most w_max t off the start's (the
+    // turn rate is bounded and the heading continuous), and the flat output's heading is the
+    // way z' points: rows keep z' within that cone at the samples of [0, T_c] (while the turn is
+    // short of a quarter). The rate rows cannot see a section that stops and goes back the way
+    // it came (along a line, z' x z'' = 0: no turn rate), nor one that sets off from rest
+    // backwards or sideways (z''(0) = 0, and z''' pointing anywhere): the reference's heading
+    // then jumped by up to pi, and the tracker drove the robot in reverse into a neighbour. (A
+    // car's start from rest is straight, h x z'''(0) = 0, and its heading follows its curvature
+    // bound.) Only a start slow enough to stop within T_c can do either there; 10 % on w_max
+    // leaves the turn-rate rows, which hold within tolerance, the binding ones.
+    const double shortest = final_ ? lower_bounds().back() : problem.horizon;
+    for (std::size_t k = 0; k < samples_.size(); ++k) {
+      const double t = samples_[k].s * shortest;
+      const double turn = 1.1 * problem.limits.w_max * t;
+      if (t <= 0.0 || t > problem.update_period + 1e-9 || turn >= 0.5 * std::numbers::pi) continue;
+      departure_.push_back({k, std::cos(turn)});
+    }
+  }
+  extra_rows_ = (at_rest_ ? 2 : 0) + static_cast<int>(departure_.size()) + (goal_heading_ ? 1 : 0) + (n - 1) +
                 (deviation_on_points_ ? variables_ / 2 : 0);
   cache_others(0);
   screen(0);
@@ -685,6 +704,37 @@ void SectionProgram::extra_rows(const Curve& cv, double* out, double* jac) const
           }
         }
         if (final_) J[duration_var_] += gb.dot(-2.0 * b0 / cv.T);  // P0 and P1 do not move from rest
+      });
+    }
+  }
+  if (!departure_.empty()) {
+    // Within the cone: (c (sqrt(|z'|^2 + d^2) - d) - h . z') / v_max <= 0, c = cos(w_max t), d
+    // a small speed that keeps the row smooth at rest (where it is 0).
+    const Vector2d h(std::cos(problem_.from.pose.theta), std::sin(problem_.from.pose.theta));
+    const double V = problem_.limits.v_max, d = 1e-3 * V;
+    for (const auto& [k, c] : departure_) {
+      const BasisSample& bs = samples_[k];
+      Vector2d a = Vector2d::Zero();
+      for (int j = 0; j <= p; ++j) a += bs.value[1][static_cast<std::size_t>(j)] * cv.P[static_cast<std::size_t>(bs.first + j)];
+      a *= cv.inv[1];
+      const double root = std::sqrt(a.squaredNorm() + d * d);
+      const Vector2d ga = (c * a / root - h) / V;
+      emit((c * (root - d) - h.dot(a)) / V, [&](double* J) {
+        for (int j = 0; j <= p; ++j) {
+          const Point& pt = points_[static_cast<std::size_t>(bs.first + j)];
+          const double w = bs.value[1][static_cast<std::size_t>(j)] * cv.inv[1];
+          if (pt.var >= 0) {
+            J[pt.var] += w * ga.x();
+            J[pt.var + 1] += w * ga.y();
+          }
+        }
+        if (final_) {
+          J[duration_var_] += ga.dot(-a / cv.T);  // z' goes as 1/T, and P1 with T
+          for (int j = 0; j <= p; ++j) {
+            const Point& pt = points_[static_cast<std::size_t>(bs.first + j)];
+            if (pt.var < 0) J[duration_var_] += bs.value[1][static_cast<std::size_t>(j)] * cv.inv[1] * ga.dot(pt.per_duration);
+          }
+        }
       });
     }
   }

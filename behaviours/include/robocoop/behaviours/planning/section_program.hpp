@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "robocoop/behaviours/planning/flatness_planner.hpp"
@@ -129,6 +130,7 @@ class SectionProgram {
   std::array<double, 4> wall_clearances_{};
   std::vector<bool> avoid_, connect_;  // per neighbour: whether its rows are in
   std::vector<double> separations_;    // per neighbour: the separation asked at the start
+  std::vector<std::pair<std::size_t, double>> departure_;  // from rest: sample, cos(w_max t) (extra rows)
   // The separation asked from a neighbour at sample s: from what the start has to the full one.
   double separation(std::size_t neighbour, double s) const;
   std::vector<FlatOutput> others_;     // per sample: neighbours', then the intuitive section's
