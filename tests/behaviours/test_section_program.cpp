@@ -292,16 +292,16 @@ TEST(SectionProgram, FromRestItSetsOffWithinTheTurnItCanMake) {
 }
 
 TEST(SectionProgram, UnderWayItCannotStopAndGoBackTheWayItCame) {
-  // Moving along +x slowly enough to stop within T_c (0.2 m/s, a_max T_c = 0.25 m/s), a section
+  // Moving along +x slowly enough to stop within T_c / 2 (0.1 m/s; a_max T_c / 2 = 0.125 m/s), a section
   // that stops and comes back along the same line turns at no rate (z' x z'' = 0 all along), so
   // only the heading cone sees its flip.
   Rig su;
-  su.problem.from = {{0.0, 0.0, 0.0}, {0.2, 0.0}};
+  su.problem.from = {{0.0, 0.0, 0.0}, {0.1, 0.0}};
   const auto prog = su.program(false);
   ASSERT_EQ(prog->inequalities(), kept_rows(*prog, 14) + 3 + 7);  // + the cone at 3 samples
   su.problem.from = {{0.0, 0.0, 0.0}, {0.3, 0.0}};
   EXPECT_EQ(su.program(false)->inequalities(), kept_rows(*su.program(false), 14) + 7);  // too fast to stop: none
-  su.problem.from = {{0.0, 0.0, 0.0}, {0.2, 0.0}};
+  su.problem.from = {{0.0, 0.0, 0.0}, {0.1, 0.0}};
   const Vector2d p1 = prog->section(prog->initial(nullptr).data()).points[1];
   std::vector<double> x(static_cast<std::size_t>(prog->variables()));
   for (int i = 2; i < 8; ++i) x[static_cast<std::size_t>(2 * (i - 2))] = p1.x() - 0.15 * (i - 1);  // back along -x
