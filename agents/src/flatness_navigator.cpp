@@ -205,10 +205,13 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
 void FlatnessNavigator::brake_now(const Inputs& in) {
   // Braking from where the reference is now (half a period sooner than at tau_{k+1}), and what
   // the robot broadcasts as its intention from here is the braking, not the intuitive section
-  // the neighbours would go on expecting.
+  // the neighbours would go on expecting. A turn in place goes on: it ends at rest where it is,
+  // and cutting it would drop the turn rate at once.
   const double Tc = timing_.strategy_period, brake = in.limits.a_max, turn_brake = in.limits.dw_max;
-  const Reference now_ref = behaviours::reference_at(current_, in.now, in.estimate.theta);
-  current_ = behaviours::braking_section(now_ref, in.now, brake, next_start_ - in.now, turn_brake);
+  if (current_.kind != Section::Kind::turn) {
+    const Reference now_ref = behaviours::reference_at(current_, in.now, in.estimate.theta);
+    current_ = behaviours::braking_section(now_ref, in.now, brake, next_start_ - in.now, turn_brake);
+  }
   from_ = behaviours::reference_at(current_, next_start_, in.estimate.theta);
   next_ = behaviours::braking_section(from_, next_start_, brake, Tc, turn_brake);
   intuitive_ = next_;
@@ -218,11 +221,19 @@ void FlatnessNavigator::brake_now(const Inputs& in) {
 
 bool FlatnessNavigator::runs_into_braking(const Inputs& in) const {
   constexpr int kChecks = 20;
+  constexpr double kCloser = 0.01;  // m: already too close, it must not come closer than this
+  // What the robot will execute: the current section, then the planned one. Before the planned
+  // step, next_ is the intuitive section (obstacles only), which the planned step may still
+  // take round the neighbour: it is not checked.
+  const double until = planned_ ? in.now + timing_.horizon : next_start_;
   for (const NeighbourSection& n : in.neighbours) {
     if (n.section.kind != Section::Kind::braking) continue;
-    const double apart = config_.planning_radius() + n.radius;
-    for (int k = 0; k <= kChecks; ++k) {
-      const double t = in.now + timing_.horizon * k / kChecks;
+    // Already closer than the two radii (as the planner allows, to get apart again): only
+    // coming closer still counts.
+    const double now_apart = (behaviours::flat_at(current_, in.now).z - behaviours::flat_at(n.section, in.now).z).norm();
+    const double apart = std::min(config_.planning_radius() + n.radius, now_apart - kCloser);
+    for (int k = 1; k <= kChecks; ++k) {
+      const double t = in.now + (until - in.now) * k / kChecks;
       const Section& own = t < next_start_ ? current_ : next_;
       if ((behaviours::flat_at(own, t).z - behaviours::flat_at(n.section, t).z).norm() < apart) return true;
     }

@@ -90,11 +90,11 @@ std::size_t count_notices(const std::vector<FlatnessNavigator::Notice>& notices,
 }
 
 TEST(FlatnessNavigator, BrakesAtOnceWhenANeighbourAnnouncesBrakingInItsWay) {
-  // Under way at speed, it learns that a neighbour stands braking 0.9 m ahead, on its section:
-  // it brakes at that very control step (not at its next planned step), says so, and
-  // announces the braking as its own intention.
+  // Under way at speed, after this period's planned step, it learns that a neighbour stands
+  // braking 0.9 m ahead, on the sections it executes: it brakes at that very control step (not
+  // at its next planned step), says so, and announces the braking as its own intention.
   Drive d;
-  d.run(4.0, {10.0, 0.0});
+  d.run(4.3, {10.0, 0.0});  // the planned step ran at 4.24 s
   ASSERT_GT(d.refs.back().twist.v, 0.4);
   const Eigen::Vector2d ahead(d.pose.x + 0.9, d.pose.y);
   NeighbourSection n;
@@ -105,23 +105,27 @@ TEST(FlatnessNavigator, BrakesAtOnceWhenANeighbourAnnouncesBrakingInItsWay) {
   d.run(0.04, {10.0, 0.0});
   EXPECT_EQ(count_notices(d.notices, "a neighbour brakes in the way"), 1u);
   EXPECT_EQ(d.nav.intuitive().kind, behaviours::Section::Kind::braking);
+  const double v0 = d.refs[before].twist.v;
   d.run(1.5, {10.0, 0.0});
-  // From the first step on, the speed only falls, at about a_max, to rest.
+  // It executes the braking to the end of the next period (5.0 s): the speed falls at a_max all
+  // that time; then it plans again, round the neighbour, and never comes within the two radii.
   const behaviours::MotionLimits lim;
-  for (std::size_t k = before + 1; k < d.refs.size(); ++k) {
-    EXPECT_LE(d.refs[k].twist.v, d.refs[k - 1].twist.v + 1e-9) << k;
-    EXPECT_GE(d.refs[k].twist.v, d.refs[k - 1].twist.v - lim.a_max * RobotTiming{}.control_dt * 1.01) << k;
+  const double dt = RobotTiming{}.control_dt;
+  const std::size_t until = before + static_cast<std::size_t>(std::lround((5.0 - 4.3) / dt));
+  for (std::size_t k = before + 1; k <= until; ++k) {
+    EXPECT_NEAR(d.refs[k].twist.v, d.refs[k - 1].twist.v - lim.a_max * dt, 1e-6) << k;
   }
-  EXPECT_NEAR(d.refs.back().twist.v, 0.0, 1e-9);
-  EXPECT_GT(ahead.x() - d.pose.x, 0.4 - 1e-6);  // it stopped short of the neighbour
+  EXPECT_NEAR(d.refs[until].twist.v, v0 - lim.a_max * (5.0 - 4.3), 0.02);
+  for (std::size_t k = before; k < d.refs.size(); ++k)
+    EXPECT_GT((Eigen::Vector2d(d.refs[k].pose.x, d.refs[k].pose.y) - ahead).norm(), 0.4) << k;
 }
 
 TEST(FlatnessNavigator, ABrakingNeighbourOffItsWayChangesNothing) {
   // The same neighbour, braking 2 m to the side: no reason to stop.
   Drive d;
-  d.run(4.0, {10.0, 0.0});
+  d.run(4.3, {10.0, 0.0});
   NeighbourSection n;
-  n.section = behaviours::braking_section({{d.pose.x + 0.6, d.pose.y + 2.0, M_PI}, {0.0, 0.0}}, d.now, 0.5, 10.0);
+  n.section = behaviours::braking_section({{d.pose.x + 0.9, d.pose.y + 2.0, M_PI}, {0.0, 0.0}}, d.now, 0.5, 10.0);
   d.neighbours = {n};
   d.run(1.0, {10.0, 0.0});
   EXPECT_EQ(count_notices(d.notices, "a neighbour brakes in the way"), 0u);

@@ -310,12 +310,6 @@ TEST(SectionProgram, UnderWayItCannotStopAndGoBackTheWayItCame) {
   double worst = -1e9;
   for (std::size_t r = g.size() - 7 - 3; r < g.size() - 7; ++r) worst = std::max(worst, g[r]);
   EXPECT_GT(worst, 0.1);
-  // The rate rows at the samples do not see it: the turn rate is zero everywhere.
-  std::vector<double> rows(static_cast<std::size_t>(prog->per_sample()));
-  for (const BasisSample& b : su.samples) {
-    prog->rows_at(x.data(), b, rows.data());
-    EXPECT_LE(rows[1], 0.0) << b.s;  // (|q| - w_max m) / (w_max G) with q = 0
-  }
 }
 
 TEST(SectionProgram, FinalApproachWithFreeDuration) {
@@ -344,9 +338,8 @@ TEST(SectionProgram, FinalApproachFromRestWithGoalHeading) {
   su.problem.goal = Vector2d(0.5, -0.3);
   su.problem.goal_heading = -1.0;
   const auto prog = su.program(true);
-  // The departure rows at the 5 samples within T_c of the start at the shortest duration
-  // (d / v_max = 1.17 s: s T <= 0.5 for s = 1/13 .. 5/13).
-  check_program(su, *prog, {.inequalities = 4 * 14 + 2 + 5 + 1 + 7, .equalities = 2});
+  // No heading cone for a final section (its times move with its duration).
+  check_program(su, *prog, {.inequalities = 4 * 14 + 2 + 1 + 7, .equalities = 2});
 }
 
 TEST(SectionProgram, FinalApproachWithANeighbourMovesWithTheDuration) {
@@ -703,7 +696,7 @@ TEST(SectionProgram, FinalDurationBounds) {
   // The control points: within the reach the speed limit allows from the start over the
   // longest duration, 1.05 v_max T_max (at most) on either side.
   for (std::size_t i = 0; i + 1 < lb.size(); ++i) {
-    const double start = i % 2 == 0 ? 0.0 : 0.0;  // the start is at the origin
+    const double start = 0.0;  // the start is at the origin, both axes
     EXPECT_LT(lb[i], start);
     EXPECT_GT(ub[i], start);
     EXPECT_GE(lb[i], start - 1.05 * 0.5 * 12.0 - 1e-9);

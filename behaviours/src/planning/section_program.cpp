@@ -175,7 +175,7 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
     per_sample_ += (avoid_.back() ? 1 : 0) + (connect_.back() ? 1 : 0);
   }
   // The speed limit also on the derivative's control points (n - 1 rows, below).
-  if (!problem.max_curvature && v0 < 0.5 * problem.limits.a_max * problem.update_period) {
+  if (!problem.max_curvature && !final_ && v0 < 0.5 * problem.limits.a_max * problem.update_period) {
     // The heading at a time t of the executed part can be at most w_max t off the start's (the
     // turn rate is bounded and the heading continuous), and the flat output's heading is the
     // way z' points: rows keep z' within that cone at the samples of [0, T_c] (while the turn is
@@ -185,10 +185,11 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
     // then jumped by up to pi, and the tracker drove the robot in reverse into a neighbour. (A
     // car's start from rest is straight, h x z'''(0) = 0, and its heading follows its curvature
     // bound.) Only a start slow enough to stop within T_c can do either there; 10 % on w_max
-    // leaves the turn-rate rows, which hold within tolerance, the binding ones.
-    const double shortest = final_ ? lower_bounds().back() : problem.horizon;
+    // leaves the turn-rate rows, which hold within tolerance, the binding ones. (Not for a final
+    // section: its times move with its free duration, and a cone at the shortest one would be
+    // too narrow; it is planned once, from the end of a receding one.)
     for (std::size_t k = 0; k < samples_.size(); ++k) {
-      const double t = samples_[k].s * shortest;
+      const double t = samples_[k].s * problem.horizon;
       const double turn = 1.1 * problem.limits.w_max * t;
       if (t <= 0.0 || t > problem.update_period + 1e-9 || turn >= 0.5 * std::numbers::pi) continue;
       departure_.push_back({k, std::cos(turn)});
@@ -336,7 +337,7 @@ std::vector<double> SectionProgram::bounds(double side) const {
   const int n = basis_.control_points(), p = basis_.degree();
   const double T = longest_;
   const Vector2d from = final_ ? p0 : points_[1].fixed;
-  double reach = final_ ? kReachSlack * problem_.limits.v_max * T * (knot(1 + p + 1, n, p) - knot(1 + 1, n, p)) / p : 0.0;
+  double reach = final_ ? kReachSlack * problem_.limits.v_max * T * (knot(0 + p + 1, n, p) - knot(0 + 1, n, p)) / p : 0.0;
   for (int i = 2; i < n; ++i) {
     reach += kReachSlack * problem_.limits.v_max * T * (knot(i - 1 + p + 1, n, p) - knot(i - 1 + 1, n, p)) / p;
     const Point& pt = points_[static_cast<std::size_t>(i)];
@@ -726,13 +727,6 @@ void SectionProgram::extra_rows(const Curve& cv, double* out, double* jac) const
           if (pt.var >= 0) {
             J[pt.var] += w * ga.x();
             J[pt.var + 1] += w * ga.y();
-          }
-        }
-        if (final_) {
-          J[duration_var_] += ga.dot(-a / cv.T);  // z' goes as 1/T, and P1 with T
-          for (int j = 0; j <= p; ++j) {
-            const Point& pt = points_[static_cast<std::size_t>(bs.first + j)];
-            if (pt.var < 0) J[duration_var_] += bs.value[1][static_cast<std::size_t>(j)] * cv.inv[1] * ga.dot(pt.per_duration);
           }
         }
       });
