@@ -1,5 +1,6 @@
 #include "robocoop/agents/flatness_navigator.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -226,17 +227,24 @@ bool FlatnessNavigator::runs_into_braking(const Inputs& in) const {
   // step, next_ is the intuitive section (obstacles only), which the planned step may still
   // take round the neighbour: it is not checked.
   const double until = planned_ ? in.now + timing_.horizon : next_start_;
+  const auto at = [&](int k) { return in.now + (until - in.now) * k / kChecks; };
+  // Where the robot will be at the check times: worked out once, for the first braking
+  // neighbour, and shared by the others.
+  std::array<Eigen::Vector2d, kChecks + 1> own;
+  bool known = false;
   for (const NeighbourSection& n : in.neighbours) {
     if (n.section.kind != Section::Kind::braking) continue;
+    if (!known) {
+      for (int k = 0; k <= kChecks; ++k)
+        own[static_cast<std::size_t>(k)] = behaviours::flat_at(at(k) < next_start_ ? current_ : next_, at(k)).z;
+      known = true;
+    }
     // Already closer than the two radii (as the planner allows, to get apart again): only
     // coming closer still counts.
-    const double now_apart = (behaviours::flat_at(current_, in.now).z - behaviours::flat_at(n.section, in.now).z).norm();
+    const double now_apart = (own[0] - behaviours::flat_at(n.section, in.now).z).norm();
     const double apart = std::min(config_.planning_radius() + n.radius, now_apart - kCloser);
-    for (int k = 1; k <= kChecks; ++k) {
-      const double t = in.now + (until - in.now) * k / kChecks;
-      const Section& own = t < next_start_ ? current_ : next_;
-      if ((behaviours::flat_at(own, t).z - behaviours::flat_at(n.section, t).z).norm() < apart) return true;
-    }
+    for (int k = 1; k <= kChecks; ++k)
+      if ((own[static_cast<std::size_t>(k)] - behaviours::flat_at(n.section, at(k)).z).norm() < apart) return true;
   }
   return false;
 }

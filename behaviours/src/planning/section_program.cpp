@@ -120,8 +120,8 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
     target_ = to.norm() > reach ? Vector2d(p0 + reach * to.normalized()) : *problem.goal;
   }
   // Only what the section can reach is constrained.
-  const double longest = final_ ? upper_bounds().back() : problem.horizon;
-  longest_ = longest;
+  longest_ = final_ ? duration_bound(1.0) : problem.horizon;
+  const double longest = longest_;
   const double reach = problem.limits.v_max * longest + problem.radius + params.safety_margin + 0.5;
   // A start already closer than the clearance (noise, a late detection) is not infeasible:
   // the clearance asked starts from what the start has, less a little, and grows linearly to
@@ -321,15 +321,16 @@ std::vector<double> SectionProgram::lower_bounds() const { return bounds(-1.0); 
 
 std::vector<double> SectionProgram::upper_bounds() const { return bounds(1.0); }
 
+double SectionProgram::duration_bound(double side) const {
+  const double dist = (*problem_.goal - Vector2d(problem_.from.pose.x, problem_.from.pose.y)).norm();
+  return side < 0.0 ? std::max(0.5 * problem_.update_period, dist / problem_.limits.v_max)
+                    : std::max(4.0 * problem_.horizon, 6.0 * dist / problem_.limits.v_max);
+}
+
 std::vector<double> SectionProgram::bounds(double side) const {
   std::vector<double> b(static_cast<std::size_t>(variables_), side * 1e9);
   const Vector2d p0(problem_.from.pose.x, problem_.from.pose.y);
-  if (final_) {
-    const double dist = (*problem_.goal - p0).norm();
-    b[static_cast<std::size_t>(duration_var_)] =
-        side < 0.0 ? std::max(0.5 * problem_.update_period, dist / problem_.limits.v_max)
-                   : std::max(4.0 * problem_.horizon, 6.0 * dist / problem_.limits.v_max);
-  }
+  if (final_) b[static_cast<std::size_t>(duration_var_)] = duration_bound(side);
   // Boxes that hold the feasible set, so that SLSQP's steps stay within them (its first step,
   // on an identity Hessian, would go metres away): the speed rows on the derivative's control
   // points put P_i within sum_j<i v_max T / c_j of P1 (P0 for a final section, whose P1 moves
@@ -365,7 +366,7 @@ std::vector<double> SectionProgram::initial(const Section* warm, double turn) co
   double T = problem_.horizon;
   if (final_) {
     const double dist = (*problem_.goal - p0).norm();
-    T = std::clamp(2.0 * dist / problem_.limits.v_max + 1.0, lower_bounds().back(), upper_bounds().back());
+    T = std::clamp(2.0 * dist / problem_.limits.v_max + 1.0, duration_bound(-1.0), duration_bound(1.0));
     x[static_cast<std::size_t>(duration_var_)] = T;
   }
   const Vector2d p1 = points_[1].fixed + (final_ ? Vector2d(points_[1].per_duration * T) : Vector2d::Zero());
@@ -515,12 +516,7 @@ void SectionProgram::sample_rows(const Curve& cv, const BasisSample& bs, double 
                                  double* jac, const FlatOutput* others, const char* keep) const {
   const int p = basis_.degree();
   Vector2d Z[4];
-  for (int d = 0; d < 4; ++d) {
-    Z[d].setZero();
-    for (int j = 0; j <= p; ++j)
-      Z[d] += bs.value[static_cast<std::size_t>(d)][static_cast<std::size_t>(j)] * cv.P[static_cast<std::size_t>(bs.first + j)];
-    Z[d] *= cv.inv[d];
-  }
+  for (int d = 0; d < 4; ++d) Z[d] = derivative_at(cv, bs, d);
   int row = 0, slot = 0;
   // Whether the next row is screened out (it is skipped, not computed).
   const auto skipped = [&] { return keep && !keep[slot]; };
@@ -688,22 +684,13 @@ void SectionProgram::extra_rows(const Curve& cv, double* out, double* jac) const
     // Starting from rest, it sets off forward along its heading: h . z''(0) >= 0; and
     // |v'(0)| = |z''(0)| <= a_max (the sampled form is silent at rest).
     const Vector2d h(std::cos(problem_.from.pose.theta), std::sin(problem_.from.pose.theta));
-    Vector2d b0 = Vector2d::Zero();
-    for (int j = 0; j <= p; ++j) b0 += at_start_.value[2][static_cast<std::size_t>(j)] * cv.P[static_cast<std::size_t>(j)];
-    b0 *= cv.inv[2];
+    const Vector2d b0 = derivative_at(cv, at_start_, 2);
     const double A = problem_.limits.a_max;
     const std::pair<double, Vector2d> rows[2] = {{-h.dot(b0) / A, Vector2d(-h / A)},
                                                  {(b0.squaredNorm() - A * A) / (A * A), Vector2d(2.0 * b0 / (A * A))}};
     for (const auto& [g, gb] : rows) {
       emit(g, [&](double* J) {
-        for (int j = 0; j <= p; ++j) {
-          const Point& pt = points_[static_cast<std::size_t>(j)];
-          const double c = at_start_.value[2][static_cast<std::size_t>(j)] * cv.inv[2];
-          if (pt.var >= 0) {
-            J[pt.var] += c * gb.x();
-            J[pt.var + 1] += c * gb.y();
-          }
-        }
+        chain_at(cv, at_start_, 2, gb, J);
         if (final_) J[duration_var_] += gb.dot(-2.0 * b0 / cv.T);  // P0 and P1 do not move from rest
       });
     }
@@ -714,22 +701,10 @@ void SectionProgram::extra_rows(const Curve& cv, double* out, double* jac) const
     const Vector2d h(std::cos(problem_.from.pose.theta), std::sin(problem_.from.pose.theta));
     const double V = problem_.limits.v_max, d = 1e-3 * V;
     for (const auto& [k, c] : departure_) {
-      const BasisSample& bs = samples_[k];
-      Vector2d a = Vector2d::Zero();
-      for (int j = 0; j <= p; ++j) a += bs.value[1][static_cast<std::size_t>(j)] * cv.P[static_cast<std::size_t>(bs.first + j)];
-      a *= cv.inv[1];
+      const Vector2d a = derivative_at(cv, samples_[k], 1);
       const double root = std::sqrt(a.squaredNorm() + d * d);
       const Vector2d ga = (c * a / root - h) / V;
-      emit((c * (root - d) - h.dot(a)) / V, [&](double* J) {
-        for (int j = 0; j <= p; ++j) {
-          const Point& pt = points_[static_cast<std::size_t>(bs.first + j)];
-          const double w = bs.value[1][static_cast<std::size_t>(j)] * cv.inv[1];
-          if (pt.var >= 0) {
-            J[pt.var] += w * ga.x();
-            J[pt.var + 1] += w * ga.y();
-          }
-        }
-      });
+      emit((c * (root - d) - h.dot(a)) / V, [&](double* J) { chain_at(cv, samples_[k], 1, ga, J); });
     }
   }
   if (goal_heading_) {
@@ -811,7 +786,7 @@ void SectionProgram::equality(const double* x, double* out, double* jac) const {
   const Curve cv = curve(x);
   const int p = basis_.degree();
   const double T = cv.T;
-  const Vector2d a0 = derivative_at_start(cv, 1), b0 = derivative_at_start(cv, 2);
+  const Vector2d a0 = derivative_at(cv, at_start_, 1), b0 = derivative_at(cv, at_start_, 2);
   const double V = problem_.limits.v_max, W = problem_.limits.w_max, A = problem_.limits.a_max;
   const Vector2d h(std::cos(problem_.from.pose.theta), std::sin(problem_.from.pose.theta));
   Vector2d gb;
@@ -836,7 +811,7 @@ void SectionProgram::equality(const double* x, double* out, double* jac) const {
   }
   if (jac) {
     std::fill(jac, jac + variables_, 0.0);
-    chain_at_start(cv, 2, gb, jac);
+    chain_at(cv, at_start_, 2, gb, jac);
     if (final_) jac[duration_var_] += dT;
   }
   if (goal_heading_) {
@@ -864,34 +839,32 @@ void SectionProgram::straight_start(const Curve& cv, double* out, double* jac) c
   // (z'' x z''') / (2 |z''|^3 t) has no bound near the start unless z''' is along z'', itself
   // along the heading h: h x z'''(0) = 0, in units of a_max w_max. (With cubic splines the
   // first span is then straight: the car steers once it rolls.)
-  const Vector2d c0 = derivative_at_start(cv, 3);
+  const Vector2d c0 = derivative_at(cv, at_start_, 3);
   const Vector2d h(std::cos(problem_.from.pose.theta), std::sin(problem_.from.pose.theta));
   const double scale = problem_.limits.a_max * problem_.limits.w_max;
   out[0] = cross(h, c0) / scale;
   if (!jac) return;
   std::fill(jac, jac + variables_, 0.0);
   const Vector2d gc = perp_b(h) / scale;
-  chain_at_start(cv, 3, gc, jac);
+  chain_at(cv, at_start_, 3, gc, jac);
   // Through T^-3 only: from rest no fixed control point moves with the duration.
   if (final_) jac[duration_var_] += gc.dot(-3.0 * c0 / cv.T);
 }
 
-Vector2d SectionProgram::derivative_at_start(const Curve& cv, int d) const {
-  // z^(d)(0) = T^-d sum_j B_j^(d)(0) P_j (only the first degree + 1 basis functions are not 0).
+Vector2d SectionProgram::derivative_at(const Curve& cv, const BasisSample& b, int d) const {
+  // z^(d)(s) = T^-d sum_j B_j^(d)(s) P_j (only degree + 1 basis functions from b.first are not 0).
   Vector2d z = Vector2d::Zero();
   for (int j = 0; j <= basis_.degree(); ++j)
-    z += at_start_.value[static_cast<std::size_t>(d)][static_cast<std::size_t>(j)] *
-         cv.P[static_cast<std::size_t>(j)];
+    z += b.value[static_cast<std::size_t>(d)][static_cast<std::size_t>(j)] * cv.P[static_cast<std::size_t>(b.first + j)];
   return z * cv.inv[d];
 }
 
-void SectionProgram::chain_at_start(const Curve& cv, int d, const Vector2d& g, double* jac) const {
-  // z^(d)(0) = T^-d sum_j B_j^(d)(0) P_j: each free control point's columns get that share of g.
+void SectionProgram::chain_at(const Curve& cv, const BasisSample& b, int d, const Vector2d& g, double* jac) const {
+  // z^(d)(s) = T^-d sum_j B_j^(d)(s) P_j: each free control point's columns get that share of g.
   for (int j = 0; j <= basis_.degree(); ++j) {
-    const Point& pt = points_[static_cast<std::size_t>(j)];
+    const Point& pt = points_[static_cast<std::size_t>(b.first + j)];
     if (pt.var < 0) continue;
-    const double c =
-        at_start_.value[static_cast<std::size_t>(d)][static_cast<std::size_t>(j)] * cv.inv[d];
+    const double c = b.value[static_cast<std::size_t>(d)][static_cast<std::size_t>(j)] * cv.inv[d];
     jac[pt.var] += c * g.x();
     jac[pt.var + 1] += c * g.y();
   }
@@ -919,16 +892,13 @@ double SectionProgram::worst_violation(const double* x, std::span<const BasisSam
   double worst = 0.0;
   for (double v : violation_at(x, sampling)) worst = std::max(worst, v);
   const Curve cv = curve(x);
-  // No cusp: where z' passes through zero the polynomial rate rows hold trivially, but the
+  // No cusp: where z' passes through zero the rate rows hold trivially, but the
   // heading jumps. Between neighbouring points the heading may turn by w_max dt at most (with
   // some slack for the chord), once the speed is measurable at both.
-  const int p = basis_.degree();
   Vector2d previous = Vector2d::Zero();
   double previous_s = 0.0;
   for (const BasisSample& bs : sampling) {
-    Vector2d a = Vector2d::Zero();
-    for (int j = 0; j <= p; ++j) a += bs.value[1][static_cast<std::size_t>(j)] * cv.P[static_cast<std::size_t>(bs.first + j)];
-    a *= cv.inv[1];
+    const Vector2d a = derivative_at(cv, bs, 1);
     if (a.norm() < kRestSpeed) {
       previous.setZero();
       continue;

@@ -83,6 +83,8 @@ class SectionProgram {
   };
   // The lower (side -1) or upper (side +1) bounds on the variables.
   std::vector<double> bounds(double side) const;
+  // A final section's shortest (side -1) and longest (side +1) duration.
+  double duration_bound(double side) const;
   Arc car_arc(const Eigen::Vector2d& from, const Eigen::Vector2d& end) const;
   Curve curve(const double* x) const;
   // The per-sample rows at one sample, written to out (and to jac, zeroed first, if not null).
@@ -96,10 +98,11 @@ class SectionProgram {
   // For a section of fixed duration: the others' flat outputs at each constraint sample.
   void cache_others(std::size_t from_sample);
   void extra_rows(const Curve& c, double* out, double* jac) const;
-  // z^(d)(0), the d-th derivative of the flat output at the start.
-  Eigen::Vector2d derivative_at_start(const Curve& c, int d) const;
-  // Adds g, a gradient with respect to z^(d)(0), to the columns of the free control points.
-  void chain_at_start(const Curve& c, int d, const Eigen::Vector2d& g, double* jac) const;
+  // z^(d)(s), the d-th derivative of the flat output at basis sample b (at_start_: s = 0).
+  Eigen::Vector2d derivative_at(const Curve& c, const BasisSample& b, int d) const;
+  // Adds g, a gradient with respect to z^(d)(s) at b, to the columns of the free control points
+  // (not the duration's: its callers add what moves with T).
+  void chain_at(const Curve& c, const BasisSample& b, int d, const Eigen::Vector2d& g, double* jac) const;
   // A car's equality from rest, h x z'''(0) = 0: one row at out (and jac, if not null).
   void straight_start(const Curve& c, double* out, double* jac) const;
 
