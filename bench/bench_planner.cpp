@@ -87,10 +87,12 @@ bool deviates(const Section& planned, const Section& intuitive) {
   return far > 0.05;
 }
 
-// The argument: the smoothness weight in thousandths (1: the default, 1e-3).
+// The arguments: the smoothness weight in thousandths (5: the default, 5e-3), and rate_every
+// (3: the default; 1: every rate row at every sample, as before 0.9.0).
 void solve_cases(benchmark::State& state, bool with_neighbours) {
   FlatnessPlannerParams params;  // 8 control points, degree 3, 14 samples
   params.smoothness = 1e-3 * static_cast<double>(state.range(0));
+  params.rate_every = static_cast<int>(state.range(1));
   const FlatnessPlanner planner(params);
   std::vector<Case> cases(kVariants);
   for (int k = 0; k < kVariants; ++k) {
@@ -185,8 +187,20 @@ void BM_SlsqpRows(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SlsqpRows)->ArgName("rows")->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PlannedSection)->ArgName("smoothness_e3")->Arg(1)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(2048);
-BENCHMARK(BM_IntuitiveSection)->ArgName("smoothness_e3")->Arg(1)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(2048);
+BENCHMARK(BM_PlannedSection)
+    ->ArgNames({"smoothness_e3", "rate_every"})
+    ->Args({5, 3})
+    ->Args({1, 3})
+    ->Args({5, 1})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2048);
+BENCHMARK(BM_IntuitiveSection)
+    ->ArgNames({"smoothness_e3", "rate_every"})
+    ->Args({5, 3})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2048);
 
 }  // namespace
 

@@ -203,12 +203,21 @@ struct Counts {
   std::optional<int> variables{}, per_sample{}, inequalities{}, equalities{};
 };
 
+// Whether the turn-rate and acceleration rows (w, v', w') of base sample k are in the
+// solver's program: at every third sample (the 3rd, 6th, ...: k = 2, 5, 8, 11 of 14) by
+// default (FlatnessPlannerParams::rate_every), at all of them when not thinned.
+bool rates_expected(const SectionProgram& prog, std::size_t k) {
+  return !prog.thinned_rates() || k % 3 == 2;
+}
+
 // The per-sample rows of a program's solver program (screening leaves out rows that cannot
-// bind); checks that no rate row (v, w, v', w') is left out.
+// bind); checks that the speed row is at every sample and the other rate rows where expected.
 int kept_rows(const SectionProgram& prog, std::size_t samples) {
   int kept = 0;
   for (std::size_t k = 0; k < samples; ++k) {
-    for (int r = 0; r < 4; ++r) EXPECT_TRUE(prog.kept(k, r)) << "sample " << k << " rate row " << r;
+    EXPECT_TRUE(prog.kept(k, 0)) << "sample " << k << " speed row";
+    for (int r = 1; r < 4; ++r)
+      EXPECT_EQ(prog.kept(k, r), rates_expected(prog, k)) << "sample " << k << " rate row " << r;
     for (int r = 0; r < prog.per_sample(); ++r) kept += prog.kept(k, r) ? 1 : 0;
   }
   return kept;
@@ -243,7 +252,7 @@ TEST(SectionProgram, MovingStartWithObstaclesAndWalls) {
   // it by a sample's time, its row is screened out.
   const int kept = kept_rows(*prog, 14);
   EXPECT_LT(kept, 9 * 14);
-  EXPECT_GT(kept, 4 * 14);
+  EXPECT_GT(kept, 14 + 3 * 4);  // some obstacle and wall rows stay
   // Extra rows: the 7 derivative control points. (At 0.3 m/s it cannot stop within T_c, so no
   // heading cone: UnderWayItCannotStopAndGoBackTheWayItCame.)
   check_program(su, *prog, {.variables = 12, .per_sample = 4 + 2 + 3, .inequalities = kept + 7, .equalities = 1});
@@ -329,7 +338,8 @@ TEST(SectionProgram, FinalApproachWithGoalHeading) {
   su.problem.goal_heading = 0.3;
   const auto prog = su.program(true);
   // + a row keeping the last free point behind the goal, + an equality arriving along the heading.
-  check_program(su, *prog, {.variables = 7, .inequalities = 4 * 14 + 1 + 7, .equalities = 2});
+  check_program(su, *prog,
+                {.variables = 7, .inequalities = kept_rows(*prog, 14) + 1 + 7, .equalities = 2});
 }
 
 TEST(SectionProgram, FinalApproachFromRestWithGoalHeading) {
@@ -339,7 +349,7 @@ TEST(SectionProgram, FinalApproachFromRestWithGoalHeading) {
   su.problem.goal_heading = -1.0;
   const auto prog = su.program(true);
   // No heading cone for a final section (its times move with its duration).
-  check_program(su, *prog, {.inequalities = 4 * 14 + 2 + 1 + 7, .equalities = 2});
+  check_program(su, *prog, {.inequalities = kept_rows(*prog, 14) + 2 + 1 + 7, .equalities = 2});
 }
 
 TEST(SectionProgram, FinalApproachWithANeighbourMovesWithTheDuration) {
@@ -367,14 +377,10 @@ TEST(SectionProgram, PlannedStepWithNeighboursAndIntuitiveSection) {
   // deviation is bounded on the 6 free control points, after the speed rows (extra rows), and
   // the rows that cannot bind within that bound are screened out of the solver's program:
   // the separation and connection rows at the samples where the neighbour is more than
-  // max_deviation from binding. The rate rows all stay.
+  // max_deviation from binding. The rate rows stay (thinned: kept_rows).
   ASSERT_TRUE(prog->screened());
-  int kept = 0;
-  for (std::size_t k = 0; k < su.samples.size(); ++k) {
-    for (int r = 0; r < 4; ++r) EXPECT_TRUE(prog->kept(k, r)) << k << " rate row " << r;
-    for (int r = 0; r < 6; ++r) kept += prog->kept(k, r) ? 1 : 0;
-  }
-  EXPECT_LT(kept, 6 * 14);
+  const int kept = kept_rows(*prog, su.samples.size());
+  EXPECT_LT(kept, 14 + 3 * 4 + 2 * 14);
   check_program(su, *prog, {.per_sample = 4 + 1 + 1, .inequalities = kept + 7 + 6});
 }
 
@@ -416,7 +422,7 @@ TEST(SectionProgram, ScreenedRowsCannotBindWithinTheDeviationBound) {
       }
       for (std::size_t k = 0; k < su.samples.size(); ++k) {
         prog->rows_at(x.data(), su.samples[k], rows.data());
-        for (int r = 0; r < per; ++r) {
+        for (int r = 4; r < per; ++r) {  // past the rate rows, which are thinned, not screened
           if (prog->kept(k, r)) continue;
           ++checked;
           EXPECT_LE(rows[static_cast<std::size_t>(r)], 0.0) << "sample " << k << " row " << r << " direction " << d;
@@ -481,7 +487,7 @@ TEST(SectionProgram, ScreenedRowsCannotBindWithinReachOfTheStart) {
     for (std::size_t r = g.size() - 7; r < g.size(); ++r) ASSERT_LE(g[r], 1e-9) << "trial " << trial << " speed row " << r;
     for (std::size_t k = 0; k < su.samples.size(); ++k) {
       prog->rows_at(x.data(), su.samples[k], rows.data());
-      for (int r = 0; r < per; ++r) {
+      for (int r = 4; r < per; ++r) {  // past the rate rows, which are thinned, not screened
         if (prog->kept(k, r)) continue;
         ++checked;
         EXPECT_LE(rows[static_cast<std::size_t>(r)], 0.0) << "sample " << k << " row " << r << " trial " << trial;
@@ -549,9 +555,9 @@ TEST(SectionProgram, DeviationFromASectionOfAnotherShapeIsSampled) {
   Rig su;
   su.intuitive = line_section({0.0, 0.0}, {0.95, 0.12}, 1.0, 2.5, {0.0, 0.05});
   su.problem.intuitive = &su.intuitive;
-  check_program(su, *su.program(false), {.per_sample = 4 + 1, .inequalities = 5 * 14 + 7});
+  check_program(su, *su.program(false), {.per_sample = 4 + 1, .inequalities = 14 + 3 * 4 + 14 + 7});
   su.intuitive = braking_section(Reference{{0.0, 0.0, 0.1}, {0.3, 0.2}}, 1.0, 0.5, 2.0);
-  check_program(su, *su.program(false), {.per_sample = 4 + 1, .inequalities = 5 * 14 + 7});
+  check_program(su, *su.program(false), {.per_sample = 4 + 1, .inequalities = 14 + 3 * 4 + 14 + 7});
 }
 
 TEST(SectionProgram, AddedSamplesAddRows) {
@@ -581,6 +587,83 @@ TEST(SectionProgram, AddedSamplesAddRows) {
   check_jacobian(
       prog->inequalities(), prog->variables(), x,
       [&](const double* xx, double* out, double* jac) { prog->inequality(xx, out, jac); }, prog->per_sample(), "inequality");
+}
+
+TEST(SectionProgram, TurnRateAndAccelerationRowsAreThinnedToEveryThirdSample) {
+  // The speed row at every sample; w, v', w' at the 3rd, 6th, 9th and 12th of 14 only; samples
+  // added where a limit broke bring all four (whatever their index). The solver's rows are the
+  // kept ones, in order, with their values; the dense check still judges the thinned ones.
+  // rate_every 1 keeps them all; a car keeps them all.
+  Rig su;
+  su.use_obstacles();
+  const auto prog = su.program(false);
+  ASSERT_TRUE(prog->thinned_rates());
+  for (std::size_t k = 0; k < 14; ++k) {
+    EXPECT_TRUE(prog->kept(k, 0)) << k;
+    const bool rates = k == 2 || k == 5 || k == 8 || k == 11;
+    for (int r = 1; r < 4; ++r)
+      EXPECT_EQ(prog->kept(k, r), rates) << "sample " << k << " row " << r;
+  }
+  const int before = prog->inequalities();
+  const SampledBasis more{sample_at(su.basis, 0.33), sample_at(su.basis, 0.71)};  // samples 14, 15
+  prog->add_samples(more);
+  for (std::size_t k = 14; k < 16; ++k)
+    for (int r = 0; r < 4; ++r)
+      EXPECT_TRUE(prog->kept(k, r)) << "added sample " << k << " row " << r;
+  int added = 0;
+  for (std::size_t k = 14; k < 16; ++k)
+    for (int r = 0; r < prog->per_sample(); ++r) added += prog->kept(k, r) ? 1 : 0;
+  EXPECT_EQ(prog->inequalities(), before + added);
+
+  // The packed rows are rows_at's kept slots (with the sample margin), sample by sample.
+  const auto x = generic_x(*prog);
+  std::vector<double> g(static_cast<std::size_t>(prog->inequalities()));
+  prog->inequality(x.data(), g.data(), nullptr);
+  const int per = prog->per_sample();
+  std::vector<double> rows(static_cast<std::size_t>(per));
+  std::size_t at = 0;
+  for (std::size_t k = 0; k < 16; ++k) {
+    prog->rows_at(x.data(), k < 14 ? su.samples[k] : more[k - 14], rows.data(), true);
+    for (int r = 0; r < per; ++r) {
+      if (prog->kept(k, r)) {
+        EXPECT_EQ(g[at++], rows[static_cast<std::size_t>(r)]) << "sample " << k << " row " << r;
+      }
+    }
+  }
+  EXPECT_EQ(static_cast<int>(at) + 7,
+            prog->inequalities());  // then the 7 speed rows on the control points
+
+  // A section turning faster than w_max: the thinned samples' violations count in the dense check.
+  std::vector<double> fast(x.size());
+  for (int i = 2; i < 8; ++i) {
+    const double a = 0.9 * (i - 1);  // a tight curve: about 0.9 rad per control point
+    fast[static_cast<std::size_t>(2 * (i - 2))] = 0.3 * std::sin(a);
+    fast[static_cast<std::size_t>(2 * (i - 2) + 1)] = 0.3 * (1.0 - std::cos(a));
+  }
+  const std::vector<double> v = prog->violation_at(fast.data(), su.samples);
+  bool thinned_broken = false;
+  for (std::size_t k = 0; k < 14; ++k) {
+    prog->rows_at(fast.data(), su.samples[k], rows.data());
+    double worst = 0.0;
+    for (double r : rows) worst = std::max(worst, r);
+    EXPECT_EQ(v[k], worst) << "sample " << k;
+    thinned_broken =
+        thinned_broken || (!prog->kept(k, 1) && std::max({rows[1], rows[2], rows[3]}) > 0.0);
+  }
+  EXPECT_TRUE(thinned_broken);  // the case is one where a thinned row is broken
+
+  su.params.rate_every = 1;
+  const auto every = su.program(false);
+  EXPECT_FALSE(every->thinned_rates());
+  for (std::size_t k = 0; k < 14; ++k)
+    for (int r = 0; r < 4; ++r)
+      EXPECT_TRUE(every->kept(k, r)) << "rate_every 1, sample " << k << " row " << r;
+  su.params.rate_every = 3;
+  su.problem.max_curvature = 1.0;
+  const auto car = su.program(false);
+  EXPECT_FALSE(car->thinned_rates());
+  for (std::size_t k = 0; k < 14; ++k)
+    for (int r = 0; r < 4; ++r) EXPECT_TRUE(car->kept(k, r)) << "car sample " << k << " row " << r;
 }
 
 double cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -641,7 +724,7 @@ TEST(SectionProgram, CostMatchesItsFormulas) {
   const double K = 14.0, eps = 0.025 * 0.025;
   for (const BasisSample& b : su.samples) {
     const FlatOutput f = flat_at(sec, 1.0 + b.s * 2.0);
-    smooth += 1e-3 / K * f.ddz.squaredNorm() / 0.25;
+    smooth += 5e-3 / K * f.ddz.squaredNorm() / 0.25;
     const double m = f.dz.squaredNorm(), q = cross(f.dz, f.ddz);
     energy += 1.0 / K * (m / 0.25 + 0.1 / 2.25 * q * q / ((m + eps) * (m + eps)));
   }

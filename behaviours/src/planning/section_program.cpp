@@ -238,8 +238,12 @@ void SectionProgram::screen(std::size_t from_sample) {
       return false;
     };
     char* keep = keep_.data() + k * per;
-    // The rate rows stay. (The sampled speed row too, although the rows on the derivative's
-    // control points imply it: without its margin, the 32-robot swap jams.)
+    // The speed row stays at every sample (the rows on the derivative's control points imply
+    // it, but without its margin the 32-robot swap jams). The turn-rate and acceleration rows
+    // of a base sample stay at every rate_every-th one only (thinned_rates()).
+    const bool rates = !thinned_rates() || k >= cost_samples_.size() ||
+                       (k + 1) % static_cast<std::size_t>(params_.rate_every) == 0;
+    for (std::size_t r = 1; r < 4; ++r) keep[r] = rates ? 1 : 0;
     std::size_t slot = 4 + (problem_.max_curvature ? 2 : 0);
     for (std::size_t i = 0; i < obstacles_.size(); ++i) {
       const Obstacle& o = problem_.obstacles[static_cast<std::size_t>(obstacles_[i])];

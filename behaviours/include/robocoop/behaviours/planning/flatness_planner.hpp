@@ -38,7 +38,10 @@ struct FlatnessPlannerParams {
   double final_distance = 0.5;    // m, d_ls: the final approach starts within d_ls + T_c v_max
   double energy_turn_weight = 0.1;  // c in the integral of v^2 + c w^2
   double mix = 0.5;                 // `mixed`: share of the energy term
-  double smoothness = 1e-3;         // weight of the integral of |z''|^2, so solutions are unique
+  // Weight of the integral of |z''|^2, so that solutions are unique; it also conditions the
+  // program: at 5e-3 the planned step takes fewer and slightly cheaper evaluations than at 1e-3
+  // (median 28 -> 24; docs/PERFORMANCE.md, 0.9.0).
+  double smoothness = 5e-3;
   int max_evaluations = 150;    // per solver run
   // Over all the starts and refinement rounds of one plan: what bounds a plan's cost when the
   // solver struggles (a crowd, an infeasible start).
@@ -48,6 +51,13 @@ struct FlatnessPlannerParams {
   // At the samples the rate limits are tightened by this share, so that between samples the
   // solution stays within the true limits (checked at ten times the samples).
   double sample_margin = 0.03;
+  // The turn-rate and acceleration rows are in the solver's program at every rate_every-th
+  // constraint sample only (1: at all); the speed row at all (clearances are screened, see
+  // SectionProgram). Where a solution breaks a limit between them (checked at ten times the
+  // samples) the point is added with all its rows. Fewer rows make each SLSQP iteration
+  // cheaper, and fewer binding rate rows make its subproblems less often inconsistent: the
+  // planned step's evaluations at p99 fell from 188 to 68 (docs/PERFORMANCE.md, 0.9.0).
+  int rate_every = 3;
   // The robot's side of the planner (agents/flatness_navigator): aim along the way around the
   // sensed obstacles (guide.hpp) rather than along the goal line; and, at rest, turn in place
   // first when the way on is more than this off the heading (rad).

@@ -24,13 +24,18 @@ class SectionProgram {
 
   int variables() const { return variables_; }
   // The rows handed to the solver: per_sample() at each sample, less those screened out (see
-  // screen()), then the extra rows.
+  // screen()) and the thinned rate rows (thinned_rates()), then the extra rows.
   int inequalities() const { return sample_rows_ + extra_rows_; }
   int equalities() const { return 1 + (goal_heading_ ? 1 : 0) + (straight_start_ ? 1 : 0); }
   int per_sample() const { return per_sample_; }  // before screening
   // Whether rows that cannot bind are screened out of the solver's program (a planned section
   // bounded around its intuitive one).
   bool screened() const { return deviation_on_points_; }
+  // Whether the turn-rate and acceleration rows (w, v', w') are thinned out of the base samples:
+  // kept at every FlatnessPlannerParams::rate_every-th one (the 3rd, the 6th, ...), and at every
+  // sample added where a limit broke; the dense check still judges them everywhere. Not for a
+  // car: its turning is its curvature rows', which need the rates beside them.
+  bool thinned_rates() const { return params_.rate_every > 1 && !problem_.max_curvature; }
   bool final_approach() const { return final_; }
 
   // More points where the inequalities hold (where a solution broke them between samples).
@@ -93,7 +98,8 @@ class SectionProgram {
   // `keep`: per_sample_ flags, a row written only where set (null: every row).
   void sample_rows(const Curve& c, const BasisSample& b, double margin, double* out, double* jac,
                    const FlatOutput* others = nullptr, const char* keep = nullptr) const;
-  // The rows of samples from `from_sample` on that can bind within the deviation bound.
+  // Which rows of the samples from `from_sample` on are in the solver's program: those that can
+  // bind within reach and the deviation bound, less the thinned rate rows of base samples.
   void screen(std::size_t from_sample);
   // For a section of fixed duration: the others' flat outputs at each constraint sample.
   void cache_others(std::size_t from_sample);
