@@ -23,6 +23,9 @@ constexpr double kRest = 1e-3;      // m/s: below this the robot counts as at re
 constexpr double kTurnFallback = 0.2;  // rad
 // Facing an obstacle: the heading within about 70 degrees of the way into it.
 constexpr double kFacing = 0.35;
+// At rest too close to a neighbour in the way, it turns across unless already heading within
+// about 0.3 rad of that.
+constexpr double kAcross = 0.95;
 
 // p turned by angle a about c.
 Eigen::Vector2d rotated_about(const Eigen::Vector2d& p, const Eigen::Vector2d& c, double a) {
@@ -117,13 +120,21 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
     const double off = (way - at).norm() > kEps
                            ? std::abs(behaviours::wrap_angle(std::atan2(way.y() - at.y(), way.x() - at.x()) - from_.pose.theta))
                            : 0.0;
+    // At rest closer than the separation to a neighbour in the way: across first (see across()).
+    const std::optional<Eigen::Vector2d> crossing =
+        turns_in_place() && from_.twist.v < kRest && in.objective ? across(in, at, way)
+                                                                  : std::nullopt;
+    const Eigen::Vector2d h(std::cos(from_.pose.theta), std::sin(from_.pose.theta));
     if (!in.objective || arrived) {
       intuitive_ = behaviours::braking_section(from_, next_start_, brake, Tc, turn_brake);  // stay
     } else if (final_toward(*in.objective)) {
       // The final approach of free duration (seed §2) is planned once: planned again from a
       // state a little off it, near the goal, it could end in a cusp; it goes on instead.
       intuitive_ = current_;
-    } else if (turns_in_place() && from_.twist.v < kRest && off > config_.flatness.turn_in_place) {
+    } else if (crossing && h.dot(*crossing) < kAcross) {
+      intuitive_ = turn_toward(at + *crossing);
+    } else if (!crossing && turns_in_place() && from_.twist.v < kRest &&
+               off > config_.flatness.turn_in_place) {
       // At rest with the way on behind: the flat output cannot turn on the spot, so turn first.
       intuitive_ = turn_toward(way);
     } else if (const auto away = turns_in_place() ? way_out(in, at, way) : std::nullopt;
@@ -262,6 +273,33 @@ std::optional<Eigen::Vector2d> FlatnessNavigator::way_out(const Inputs& in, cons
     // The way on if it leads away from the obstacle, else along it on the way's side.
     if (to.dot(d.gradient) >= 0.0) return to;
     const Eigen::Vector2d along(-d.gradient.y(), d.gradient.x());
+    return along.dot(to) >= 0.0 ? along : Eigen::Vector2d(-along);
+  }
+  return std::nullopt;
+}
+
+std::optional<Eigen::Vector2d> FlatnessNavigator::across(const Inputs& in,
+                                                         const Eigen::Vector2d& at,
+                                                         const Eigen::Vector2d& way) const {
+  // The planned step asks the separation from what the start has, growing to the full one, and
+  // from rest a section sets off forward: toward a neighbour in the way, none can keep it, and
+  // two robots that braked face to face stood so for good. Across the line between them (on
+  // the way's side; straight at it, to the right, as keep-right passes), the distance grows.
+  Eigen::Vector2d to = way - at;
+  if (to.norm() < kEps) return std::nullopt;
+  to.normalize();
+  for (const NeighbourSection& n : in.neighbours) {
+    const Eigen::Vector2d zj = behaviours::flat_at(n.section, next_start_).z;
+    const double apart = (zj - at).norm();
+    if (apart < kEps ||
+        apart >= config_.planning_radius() + n.radius + config_.flatness.neighbour_margin)
+      continue;
+    const Eigen::Vector2d away = (at - zj) / apart;
+    if (to.dot(away) >= 0.0) continue;  // the way on leads away from it
+    const Eigen::Vector2d later =
+        behaviours::flat_at(n.section, next_start_ + timing_.strategy_period).z;
+    if ((later - at).norm() > apart + kEps) continue;  // it draws away by itself
+    const Eigen::Vector2d along(-away.y(), away.x());
     return along.dot(to) >= 0.0 ? along : Eigen::Vector2d(-along);
   }
   return std::nullopt;

@@ -209,6 +209,27 @@ TEST(FlatnessNavigator, StartingInsideTheClearanceFacingAnObstacleItTurnsAwayAnd
   }
 }
 
+TEST(FlatnessNavigator, AtRestFacingANeighbourTooCloseItTurnsAwayAndGoesRound) {
+  // A parked neighbour 0.45 m ahead, centre to centre: inside the separation (the two radii and
+  // the margin, 0.5 m), on the way to the goal behind it. From rest a section sets off forward,
+  // toward it: no section can keep the separation it has (before 0.9.0 it stood there braking
+  // for good); so it turns across first, to the right, then goes round, and arrives.
+  Drive d;
+  const Eigen::Vector2d parked(0.45, 0.0);
+  NeighbourSection n;
+  n.id = 3;
+  n.section =
+      behaviours::braking_section({{parked.x(), parked.y(), M_PI}, {0.0, 0.0}}, 0.0, 0.5, 100.0);
+  d.neighbours = {n};
+  d.run(30.0, {3.0, 0.0});
+  EXPECT_NEAR(d.pose.x, 3.0, 0.05);
+  EXPECT_NEAR(d.pose.y, 0.0, 0.05);
+  EXPECT_LE(d.stats.failures, 2u);
+  // It never comes closer than it started (less the planner's start slack).
+  for (const Reference& r : d.refs)
+    ASSERT_GE((Eigen::Vector2d(r.pose.x, r.pose.y) - parked).norm(), 0.45 - 0.011);
+}
+
 // --- a car-like robot -----------------------------------------------------------------------
 
 RobotConfig car_config() {

@@ -76,6 +76,10 @@ class FlatnessNavigator {
   bool runs_into_braking(const Inputs& in) const;
   // The section executing is a final approach to `goal` that goes on past tau_{k+1}.
   bool final_toward(const Eigen::Vector2d& goal) const;
+  // At `at`, closer than the separation to a neighbour that lies in the way toward `way` and
+  // does not draw away: the direction across the line between them, on the way's side.
+  std::optional<Eigen::Vector2d> across(const Inputs& in, const Eigen::Vector2d& at,
+                                        const Eigen::Vector2d& way) const;
   // At `at`, within the clearance of an obstacle and facing it: the direction to turn to.
   std::optional<Eigen::Vector2d> way_out(const Inputs& in, const Eigen::Vector2d& at,
                                          const Eigen::Vector2d& way) const;
