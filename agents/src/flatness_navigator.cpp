@@ -27,6 +27,20 @@ constexpr double kFacing = 0.35;
 // about 0.3 rad of that.
 constexpr double kAcross = 0.95;
 
+// The unit direction from `at` to `way`, none when they coincide.
+std::optional<Eigen::Vector2d> unit_toward(const Eigen::Vector2d& at, const Eigen::Vector2d& way) {
+  const Eigen::Vector2d to = way - at;
+  if (to.norm() < kEps) return std::nullopt;
+  return to.normalized();
+}
+
+// Across `away` (the unit direction away from what is too close) on the side of `to` (the unit
+// way on); with the way straight into it, to its right.
+Eigen::Vector2d across_on_the_way_side(const Eigen::Vector2d& away, const Eigen::Vector2d& to) {
+  const Eigen::Vector2d along(-away.y(), away.x());
+  return along.dot(to) >= 0.0 ? along : Eigen::Vector2d(-along);
+}
+
 // p turned by angle a about c.
 Eigen::Vector2d rotated_about(const Eigen::Vector2d& p, const Eigen::Vector2d& c, double a) {
   const Eigen::Vector2d d = p - c;
@@ -120,10 +134,11 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
     const double off = (way - at).norm() > kEps
                            ? std::abs(behaviours::wrap_angle(std::atan2(way.y() - at.y(), way.x() - at.x()) - from_.pose.theta))
                            : 0.0;
+    // A unicycle at rest may turn on the spot first.
+    const bool turns_at_rest = turns_in_place() && from_.twist.v < kRest;
     // At rest closer than the separation to a neighbour in the way: across first (see across()).
     const std::optional<Eigen::Vector2d> crossing =
-        turns_in_place() && from_.twist.v < kRest && in.objective ? across(in, at, way)
-                                                                  : std::nullopt;
+        turns_at_rest && in.objective ? across(in, at, way) : std::nullopt;
     const Eigen::Vector2d h(std::cos(from_.pose.theta), std::sin(from_.pose.theta));
     if (!in.objective || arrived) {
       intuitive_ = behaviours::braking_section(from_, next_start_, brake, Tc, turn_brake);  // stay
@@ -133,12 +148,10 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
       intuitive_ = current_;
     } else if (crossing && h.dot(*crossing) < kAcross) {
       intuitive_ = turn_toward(at + *crossing);
-    } else if (!crossing && turns_in_place() && from_.twist.v < kRest &&
-               off > config_.flatness.turn_in_place) {
+    } else if (!crossing && turns_at_rest && off > config_.flatness.turn_in_place) {
       // At rest with the way on behind: the flat output cannot turn on the spot, so turn first.
       intuitive_ = turn_toward(way);
-    } else if (const auto away = turns_in_place() ? way_out(in, at, way) : std::nullopt;
-               from_.twist.v < kRest && away) {
+    } else if (const auto away = turns_at_rest ? way_out(in, at, way) : std::nullopt; away) {
       // At rest within the clearance of an obstacle, facing it: a section sets off forward, so
       // it would graze the obstacle; turn away from it first.
       intuitive_ = turn_toward(at + *away);
@@ -151,7 +164,7 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
         ++stats.failures;
         notices.push_back({"planner_fallback", "intuitive section: " + o.failure});
         // From rest a turn toward the way on may open it; otherwise (and for a car) brake.
-        intuitive_ = turns_in_place() && from_.twist.v < kRest && off > kTurnFallback
+        intuitive_ = turns_at_rest && off > kTurnFallback
                          ? turn_toward(way)
                          : behaviours::braking_section(from_, next_start_, brake, Tc, turn_brake);
       }
@@ -264,16 +277,13 @@ std::optional<Eigen::Vector2d> FlatnessNavigator::way_out(const Inputs& in, cons
                                                           const Eigen::Vector2d& way) const {
   const double clearance = config_.planning_radius() + config_.flatness.safety_margin;
   const Eigen::Vector2d h(std::cos(from_.pose.theta), std::sin(from_.pose.theta));
-  Eigen::Vector2d to = way - at;
-  if (to.norm() < kEps) return std::nullopt;
-  to.normalize();
+  const std::optional<Eigen::Vector2d> to = unit_toward(at, way);
+  if (!to) return std::nullopt;
   for (const behaviours::Obstacle& o : in.obstacles) {
     const behaviours::Distance d = behaviours::signed_distance_with_gradient(at, o);
     if (d.value >= clearance || h.dot(d.gradient) > -kFacing) continue;
     // The way on if it leads away from the obstacle, else along it on the way's side.
-    if (to.dot(d.gradient) >= 0.0) return to;
-    const Eigen::Vector2d along(-d.gradient.y(), d.gradient.x());
-    return along.dot(to) >= 0.0 ? along : Eigen::Vector2d(-along);
+    return to->dot(d.gradient) >= 0.0 ? *to : across_on_the_way_side(d.gradient, *to);
   }
   return std::nullopt;
 }
@@ -285,9 +295,8 @@ std::optional<Eigen::Vector2d> FlatnessNavigator::across(const Inputs& in,
   // from rest a section sets off forward: toward a neighbour in the way, none can keep it, and
   // two robots that braked face to face stood so for good. Across the line between them (on
   // the way's side; straight at it, to the right, as keep-right passes), the distance grows.
-  Eigen::Vector2d to = way - at;
-  if (to.norm() < kEps) return std::nullopt;
-  to.normalize();
+  const std::optional<Eigen::Vector2d> to = unit_toward(at, way);
+  if (!to) return std::nullopt;
   for (const NeighbourSection& n : in.neighbours) {
     const Eigen::Vector2d zj = behaviours::flat_at(n.section, next_start_).z;
     const double apart = (zj - at).norm();
@@ -295,12 +304,11 @@ std::optional<Eigen::Vector2d> FlatnessNavigator::across(const Inputs& in,
         apart >= config_.planning_radius() + n.radius + config_.flatness.neighbour_margin)
       continue;
     const Eigen::Vector2d away = (at - zj) / apart;
-    if (to.dot(away) >= 0.0) continue;  // the way on leads away from it
+    if (to->dot(away) >= 0.0) continue;  // the way on leads away from it
     const Eigen::Vector2d later =
         behaviours::flat_at(n.section, next_start_ + timing_.strategy_period).z;
     if ((later - at).norm() > apart + kEps) continue;  // it draws away by itself
-    const Eigen::Vector2d along(-away.y(), away.x());
-    return along.dot(to) >= 0.0 ? along : Eigen::Vector2d(-along);
+    return across_on_the_way_side(away, *to);
   }
   return std::nullopt;
 }

@@ -90,7 +90,8 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
       final_(final_approach && problem.goal) {
   const int n = basis.control_points();
   const Vector2d p0(problem.from.pose.x, problem.from.pose.y);
-  const Vector2d heading(std::cos(problem.from.pose.theta), std::sin(problem.from.pose.theta));
+  heading_ = Vector2d(std::cos(problem.from.pose.theta), std::sin(problem.from.pose.theta));
+  const Vector2d& heading = heading_;
   const double v0 = std::clamp(problem.from.twist.v, 0.0, problem.limits.v_max);
   at_rest_ = v0 < kRestSpeed;
   // z'(0) = (B1(0, 0) P0 + B1(0, 1) P1) / T with B1(0, 0) = -B1(0, 1): P1 = P0 + v0 h T / B1(0, 1).
@@ -687,7 +688,7 @@ void SectionProgram::extra_rows(const Curve& cv, double* out, double* jac) const
   if (at_rest_) {
     // Starting from rest, it sets off forward along its heading: h . z''(0) >= 0; and
     // |v'(0)| = |z''(0)| <= a_max (the sampled form is silent at rest).
-    const Vector2d h(std::cos(problem_.from.pose.theta), std::sin(problem_.from.pose.theta));
+    const Vector2d& h = heading_;
     const Vector2d b0 = derivative_at(cv, at_start_, 2);
     const double A = problem_.limits.a_max;
     const std::pair<double, Vector2d> rows[2] = {{-h.dot(b0) / A, Vector2d(-h / A)},
@@ -702,7 +703,7 @@ void SectionProgram::extra_rows(const Curve& cv, double* out, double* jac) const
   if (!departure_.empty()) {
     // Within the cone: (c (sqrt(|z'|^2 + d^2) - d) - h . z') / v_max <= 0, c = cos(w_max t), d
     // a small speed that keeps the row smooth at rest (where it is 0).
-    const Vector2d h(std::cos(problem_.from.pose.theta), std::sin(problem_.from.pose.theta));
+    const Vector2d& h = heading_;
     const double V = problem_.limits.v_max, d = 1e-3 * V;
     for (const auto& [k, c] : departure_) {
       const Vector2d a = derivative_at(cv, samples_[k], 1);
@@ -792,7 +793,7 @@ void SectionProgram::equality(const double* x, double* out, double* jac) const {
   const double T = cv.T;
   const Vector2d a0 = derivative_at(cv, at_start_, 1), b0 = derivative_at(cv, at_start_, 2);
   const double V = problem_.limits.v_max, W = problem_.limits.w_max, A = problem_.limits.a_max;
-  const Vector2d h(std::cos(problem_.from.pose.theta), std::sin(problem_.from.pose.theta));
+  const Vector2d& h = heading_;
   Vector2d gb;
   double dT = 0.0;
   if (at_rest_) {
@@ -844,7 +845,7 @@ void SectionProgram::straight_start(const Curve& cv, double* out, double* jac) c
   // along the heading h: h x z'''(0) = 0, in units of a_max w_max. (With cubic splines the
   // first span is then straight: the car steers once it rolls.)
   const Vector2d c0 = derivative_at(cv, at_start_, 3);
-  const Vector2d h(std::cos(problem_.from.pose.theta), std::sin(problem_.from.pose.theta));
+  const Vector2d& h = heading_;
   const double scale = problem_.limits.a_max * problem_.limits.w_max;
   out[0] = cross(h, c0) / scale;
   if (!jac) return;

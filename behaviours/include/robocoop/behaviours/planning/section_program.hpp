@@ -133,6 +133,7 @@ class SectionProgram {
   std::vector<char> keep_;       // per sample, per_sample_ flags: the row is in the solver's program
   std::vector<int> first_row_;   // per sample, its first row in the solver's program
   Eigen::Vector2d target_ = Eigen::Vector2d::Zero();  // where the time cost aims
+  Eigen::Vector2d heading_ = Eigen::Vector2d::UnitX();  // the start's heading, (cos, sin)
   std::vector<int> obstacles_;  // indices of the obstacles within reach
   std::vector<double> clearances_;  // the clearance asked from each of them
   std::array<bool, 4> walls_{};  // within reach: left, right, bottom, top
