@@ -225,6 +225,11 @@ TEST(FlatnessNavigator, AtRestFacingANeighbourTooCloseItTurnsAwayAndGoesRound) {
   EXPECT_NEAR(d.pose.x, 3.0, 0.05);
   EXPECT_NEAR(d.pose.y, 0.0, 0.05);
   EXPECT_LE(d.stats.failures, 2u);
+  // It set off turned to the right, across the line to the neighbour.
+  const auto moving = std::find_if(d.refs.begin(), d.refs.end(),
+                                   [](const Reference& r) { return r.twist.v > 0.01; });
+  ASSERT_NE(moving, d.refs.end());
+  EXPECT_LT(moving->pose.theta, -1.0);
   // It never comes closer than it started (less the planner's start slack).
   for (const Reference& r : d.refs)
     ASSERT_GE((Eigen::Vector2d(r.pose.x, r.pose.y) - parked).norm(), 0.45 - 0.011);
