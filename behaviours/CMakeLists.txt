@@ -21,6 +21,8 @@ add_library(robocoop_behaviours
   src/communication/neighbour_table.cpp
   src/strategy/strategy_functions.cpp
   src/geometry/shapes.cpp
+  src/safety/halfplane_qp.cpp
+  src/safety/barrier_filter.cpp
 )
 target_include_directories(robocoop_behaviours PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(robocoop_behaviours PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt robocoop_options)

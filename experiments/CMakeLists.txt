@@ -22,14 +22,17 @@ add_library(robocoop_experiments
   src/summary.cpp
   src/trajectory_plot.cpp
   src/background_sink.cpp
+  src/generate.cpp
   src/batch_plan.cpp
   src/batch_runner.cpp
   src/report.cpp
+  src/suite_report.cpp
   src/sweep_plot.cpp
   src/replay_html.cpp
   src/cli/cli.cpp
   src/cli/batch_command.cpp
   src/cli/merge_command.cpp
+  src/cli/generate_command.cpp
   src/cli/report_command.cpp
   src/cli/run_command.cpp
   src/cli/check_command.cpp

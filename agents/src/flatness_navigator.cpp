@@ -49,8 +49,19 @@ Eigen::Vector2d rotated_about(const Eigen::Vector2d& p, const Eigen::Vector2d& c
 
 }  // namespace
 
-FlatnessNavigator::FlatnessNavigator(const RobotConfig& config, const RobotTiming& timing)
-    : config_(config), timing_(timing), planner_(config.flatness) {}
+FlatnessNavigator::FlatnessNavigator(const RobotConfig& config, const RobotTiming& timing,
+                                     std::vector<PlannerFault> faults, std::uint64_t fault_seed)
+    : config_(config),
+      timing_(timing),
+      planner_(config.flatness),
+      faults_(std::move(faults)),
+      fault_rng_(fault_seed) {}
+
+bool FlatnessNavigator::injected_failure(double start) {
+  for (const PlannerFault& f : faults_)
+    if (start >= f.from && start < f.to && fault_rng_.bernoulli(f.share)) return true;
+  return false;
+}
 
 behaviours::PlanningProblem FlatnessNavigator::problem(const Inputs& in, double start, const Reference& from) const {
   behaviours::PlanningProblem p;
@@ -72,9 +83,15 @@ behaviours::PlanningProblem FlatnessNavigator::problem(const Inputs& in, double 
 }
 
 behaviours::PlanOutcome FlatnessNavigator::solve(const behaviours::PlanningProblem& p, const Section* warm,
-                                                 PlannerStats& stats) const {
+                                                 PlannerStats& stats) {
   const auto t0 = std::chrono::steady_clock::now();
-  behaviours::PlanOutcome out = planner_.plan(p, warm);
+  behaviours::PlanOutcome out;
+  if (injected_failure(p.start)) {
+    // As a solver that gave up would: no section, the robot falls back.
+    out.failure = "injected fault (disturbances: planner_failure)";
+  } else {
+    out = planner_.plan(p, warm);
+  }
   stats.solve_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   ++stats.solves;
   return out;

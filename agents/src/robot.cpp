@@ -62,12 +62,13 @@ Robot::Robot(std::uint32_t index, const RobotConfig& config, const RobotTask& ta
       timing_(timing),
       reactive_(config.reactive, config.limits),
       sliding_mode_(config.sliding_mode, config.kanayama),
+      safety_(config, timing.control_dt),
       strategy_(std::move(strategy)),
       energy_(config.energy),
       battery_(config.battery) {
   // Followers hold their slot with the reactive pursuit, whatever the planner.
   if (config.planner == PlannerMethod::flatness && !task.follower())
-    navigator_.emplace(config, timing);
+    navigator_.emplace(config, timing, task.planner_faults, task.fault_seed);
   if (config.localisation == LocalisationMethod::mono_landmark) {
     mono_.emplace(config.landmark.position, config.landmark.mono);
     behaviours::LandmarkSeekParams seek = config.landmark.seek;
@@ -123,7 +124,7 @@ void Robot::control(environment::RobotIO& io) {
   } else {
     sliding_mode_.reset();  // a new sliding phase when it moves again
   }
-  telemetry_.command = actuate(wanted);
+  telemetry_.command = actuate(make_safe(wanted, now));
   io.write(telemetry_.command);
   // The robot's own account of its energy, from what it commands, drains its battery.
   const double before = energy_.joules();
@@ -233,10 +234,11 @@ void Robot::receive(const environment::Measurements& m) {
   // Forgetting is checked once per broadcast period: the timeout is several of them.
   if (m.time < next_expiry_ - 1e-9) return;
   next_expiry_ = m.time + config_.broadcast_period;
-  neighbours_.expire(m.time, config_.neighbour_timeout, [&](std::uint32_t lost) {
-    std::erase_if(sections_, [&](const NeighbourSection& s) { return s.id == lost; });
-    events_.push_back(
-        {m.time, "comm_break", static_cast<int>(lost), "no message for longer than the timeout"});
+  neighbours_.expire(m.time, config_.neighbour_timeout, [&](const behaviours::NeighbourState& lost) {
+    std::erase_if(sections_, [&](const NeighbourSection& s) { return s.id == lost.id; });
+    safety_.lost(lost);
+    events_.push_back({m.time, "comm_break", static_cast<int>(lost.id),
+                       "no message for longer than the timeout"});
   });
   // The neighbours that may matter to the planner before the next check: those that could be
   // within reach by then, given how fast they and this robot move. Planning then looks at
@@ -475,6 +477,33 @@ Twist Robot::track() {
                                    config_.limits, timing_.control_dt);
   }
   return {};
+}
+
+Twist Robot::make_safe(const Twist& wanted, double now) {
+  SafetyBlock::Inputs in;
+  in.now = now;
+  in.estimate = telemetry_.estimate;
+  in.position_error = position_error();
+  in.nominal = finite(wanted) ? wanted : Twist{};
+  in.previous = telemetry_.command;
+  in.neighbours = neighbours_.all();
+  in.obstacles = obstacles_;
+  SafetyBlock::Outcome out = safety_.filter(in);
+  if (out.stop_began)
+    events_.push_back({now, "safety_stop", out.other, std::move(out.detail)});
+  return out.command;
+}
+
+double Robot::position_error() const {
+  switch (config_.localisation) {
+    case LocalisationMethod::mono_landmark:
+      return mono_ ? 2.0 * mono_->position_std() : 0.0;
+    case LocalisationMethod::ekf_bearing:
+      if (!ekf_) return 0.0;
+      return 2.0 * std::sqrt(std::max(0.0, ekf_->covariance()(0, 0) + ekf_->covariance()(1, 1)));
+    default:
+      return 0.0;
+  }
 }
 
 Twist Robot::actuate(const Twist& wanted) const {

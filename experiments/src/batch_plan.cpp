@@ -131,6 +131,38 @@ std::vector<SweepKey> read_sweep(MapReader& r) {
   return keys;
 }
 
+// The `generate:` entries of a plan: each as `robocoop generate FAMILY --count K --seed S`.
+std::vector<GeneratedReference> read_generate(MapReader& r) {
+  std::vector<GeneratedReference> out;
+  const auto items = config::list_items(r, "generate", false);
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    MapReader m(r.context(), items[i], "generate." + std::to_string(i), "generate.<index>");
+    std::vector<std::string> names;
+    for (std::string_view f : generated_families()) names.emplace_back(f);
+    const bool given = m.present("family");
+    const std::string family =
+        m.choice("family", "", names, "a family of generated scenarios (docs/suite.md)");
+    const auto count = m.integer("count", 1, 1, 1'000'000, "how many scenarios of the family");
+    const auto first = m.integer("seed", 1, 0, std::numeric_limits<long long>::max() / 2,
+                                 "the first seed: the scenarios of seeds seed .. seed + count - 1");
+    m.finish();
+    if (!given) {
+      m.error_here("'family' is required: one of cross, swap, pass, corridor, clutter, "
+                   "formation, landmark");
+      continue;
+    }
+    if (family.empty()) continue;
+    for (long long k = 0; k < count; ++k)
+      out.push_back({family, static_cast<std::uint64_t>(first + k)});
+  }
+  return out;
+}
+
+// A scenario setting whose value is a file: a plan's value for it is relative to the plan.
+bool names_a_file(const std::string& path) {
+  return path == "ioda.interactions" || path == "ioda.matrix";
+}
+
 std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream s;
@@ -176,9 +208,21 @@ BatchPlan load_batch_plan(const std::string& file) {
     r.error("robocoop-batch", "unsupported batch plan format version " + std::to_string(*v) +
                                   " (this robocoop reads 1)");
   plan.name = r.text("name", "batch name", true).value_or("");
-  const auto scenario = r.text("scenario", "the scenario file, relative to this plan", true);
+  const bool generates = r.present("generate");
+  const auto scenario = r.text("scenario", "the scenario file, relative to this plan (or: generate)", !generates);
   const SourceLocation scenario_at = r.where("scenario");
-  const std::vector<std::uint64_t> seeds = read_seeds(r);
+  r.note_raw("generate", "list of { family, count, seed }",
+             "generated scenarios to run instead of a scenario file (docs/suite.md)", false);
+  const std::vector<GeneratedReference> generated = read_generate(r);
+  if (generates && scenario)
+    r.error("generate", "give either 'scenario' or 'generate', not both");
+  // A generated scenario runs with its own seed unless the plan gives seeds.
+  std::vector<std::uint64_t> seeds;
+  if (!generates || r.present("seeds")) {
+    seeds = read_seeds(r);
+  } else {
+    r.note_raw("seeds", "list of seeds, or { from, count }", "the seeds of every sweep point", false);
+  }
   const std::vector<SweepKey> sweep = read_sweep(r);
   std::vector<std::string> fixed;  // overrides of every run: the plan's record settings
   {
@@ -197,75 +241,125 @@ BatchPlan load_batch_plan(const std::string& file) {
   r.finish();
   diag.throw_if_any();
 
-  std::filesystem::path path(*scenario);
-  if (path.is_relative()) path = std::filesystem::path(file).parent_path() / path;
-  plan.scenario_file = path.lexically_normal().string();
-  if (!std::filesystem::is_regular_file(plan.scenario_file))
-    throw InputError(scenario_at, "no scenario file '" + plan.scenario_file + "'");
+  const std::filesystem::path plan_dir = std::filesystem::path(file).parent_path();
+  if (scenario) {
+    std::filesystem::path path(*scenario);
+    if (path.is_relative()) path = plan_dir / path;
+    plan.scenario_file = path.lexically_normal().string();
+    if (!std::filesystem::is_regular_file(plan.scenario_file))
+      throw InputError(scenario_at, "no scenario file '" + plan.scenario_file + "'");
+  }
+  // What each run loads: the plan's scenario, or each generated one in turn.
+  std::vector<std::optional<GeneratedReference>> sources;
+  if (generates) {
+    for (const GeneratedReference& g : generated) sources.emplace_back(g);
+  } else {
+    sources.emplace_back(std::nullopt);
+  }
 
   std::size_t points = 1;
+  const std::size_t per_point = generates && seeds.empty() ? 1 : seeds.size();
   for (const SweepKey& k : sweep) {
     points *= k.values.size();
-    if (points * seeds.size() > kMaxRuns)
+    if (points * per_point * sources.size() > kMaxRuns)
       throw InputError(r.where("sweep"),
                        "the plan makes more than " + std::to_string(kMaxRuns) + " runs");
   }
+  if (points * per_point * sources.size() > kMaxRuns)
+    throw InputError(r.where("generate"),
+                     "the plan makes more than " + std::to_string(kMaxRuns) + " runs");
   std::vector<std::size_t> digit(sweep.size(), 0);
-  for (std::size_t p = 0; p < points; ++p) {
-    // The p-th point of the product, first key slowest.
-    std::size_t rest = p;
-    for (std::size_t k = sweep.size(); k-- > 0;) {
-      digit[k] = rest % sweep[k].values.size();
-      rest /= sweep[k].values.size();
-    }
-    LoadOptions options;
-    std::vector<const Node*> given;  // the plan's node of each override, by ordinal
-    for (std::size_t k = 0; k < sweep.size(); ++k) {
-      const Node& v = sweep[k].values[digit[k]];
-      options.overrides.push_back(sweep[k].path + "=" + as_override_text(v.yaml));
-      given.push_back(&v);
-    }
-    const std::size_t sweep_count = options.overrides.size();
-    options.overrides.insert(options.overrides.end(), fixed.begin(), fixed.end());
-    for (std::uint64_t seed : seeds) {
-      options.seed = seed;
-      BatchRun run;
-      run.index = plan.runs.size();
-      run.seed = seed;
-      run.options = options;
-      Scenario scenario;
-      try {
-        scenario = load_scenario(plan.scenario_file, options);
-      } catch (const InputError& e) {
-        // What the scenario refuses of a sweep value is the plan's error, where it gives it.
-        std::vector<Diagnostic> out;
-        for (Diagnostic d : e.diagnostics()) {
-          if (d.where.file == "--set" && d.where.line >= 1 &&
-              static_cast<std::size_t>(d.where.line) <= sweep_count) {
-            d.message = "sweep '" + sweep[static_cast<std::size_t>(d.where.line) - 1].path +
-                        "': " + d.message;
-            d.where = given[static_cast<std::size_t>(d.where.line) - 1]->where();
-          } else if (d.where.file == "--set") {
-            d.where = r.where("record");
-          }
-          out.push_back(std::move(d));
-        }
-        throw InputError(std::move(out));
+  for (const std::optional<GeneratedReference>& source : sources) {
+    std::optional<GeneratedScenario> text;
+    if (source) text = generate_scenario(source->family, source->seed);
+    for (std::size_t p = 0; p < points; ++p) {
+      // The p-th point of the product, first key slowest.
+      std::size_t rest = p;
+      for (std::size_t k = sweep.size(); k-- > 0;) {
+        digit[k] = rest % sweep[k].values.size();
+        rest /= sweep[k].values.size();
       }
-      // runs.params: the sweep point alone (the record settings are the plan's, for all).
-      nlohmann::json params = nlohmann::json::parse(scenario.params_json);
-      for (const std::string& f : fixed) params.erase(f.substr(0, f.find('=')));
-      run.params_json = params.dump();
-      plan.runs.push_back(std::move(run));
+      LoadOptions options;
+      std::vector<const Node*> given;  // the plan's node of each override, by ordinal
+      nlohmann::json point = nlohmann::json::object();  // as the plan writes it
+      if (source) point["scenario"] = text->name;
+      for (std::size_t k = 0; k < sweep.size(); ++k) {
+        const Node& v = sweep[k].values[digit[k]];
+        std::string value = as_override_text(v.yaml);
+        if (names_a_file(sweep[k].path) && v.yaml.IsScalar()) {
+          const std::filesystem::path f(v.yaml.Scalar());
+          if (f.is_relative()) value = std::filesystem::absolute(plan_dir / f).lexically_normal().string();
+        }
+        options.overrides.push_back(sweep[k].path + "=" + value);
+        given.push_back(&v);
+      }
+      const std::size_t sweep_count = options.overrides.size();
+      options.overrides.insert(options.overrides.end(), fixed.begin(), fixed.end());
+      const std::vector<std::uint64_t> run_seeds =
+          per_point == seeds.size() ? seeds : std::vector<std::uint64_t>{source->seed};
+      for (std::uint64_t seed : run_seeds) {
+        options.seed = seed;
+        BatchRun run;
+        run.index = plan.runs.size();
+        run.seed = seed;
+        run.options = options;
+        run.generated = source;
+        Scenario scenario;
+        try {
+          scenario = text ? load_scenario_text(text->yaml, text->name + ".yaml", options)
+                          : load_scenario(plan.scenario_file, options);
+        } catch (const InputError& e) {
+          // What the scenario refuses of a sweep value is the plan's error, where it gives it.
+          std::vector<Diagnostic> out;
+          for (Diagnostic d : e.diagnostics()) {
+            if (d.where.file == "--set" && d.where.line >= 1 &&
+                static_cast<std::size_t>(d.where.line) <= sweep_count) {
+              d.message = "sweep '" + sweep[static_cast<std::size_t>(d.where.line) - 1].path +
+                          "': " + d.message;
+              d.where = given[static_cast<std::size_t>(d.where.line) - 1]->where();
+            } else if (d.where.file == "--set") {
+              d.where = r.where("record");
+            }
+            if (text) d.message = "in generated scenario " + text->name + ": " + d.message;
+            out.push_back(std::move(d));
+          }
+          throw InputError(std::move(out));
+        }
+        // runs.params: the sweep point alone, as the plan writes it (the record settings are
+        // the plan's, for all), with a generated run's scenario.
+        nlohmann::json params = point;
+        const nlohmann::json loaded = nlohmann::json::parse(scenario.params_json);
+        for (std::size_t k = 0; k < sweep.size(); ++k) {
+          const std::string& key = sweep[k].path;
+          if (names_a_file(key) || !loaded.contains(key)) continue;
+          params[key] = loaded[key];
+        }
+        for (std::size_t k = 0; k < sweep.size(); ++k)
+          if (names_a_file(sweep[k].path))
+            params[sweep[k].path] = sweep[k].values[digit[k]].yaml.Scalar();
+        run.params_json = params.dump();
+        plan.runs.push_back(std::move(run));
+      }
     }
   }
   return plan;
 }
 
 Scenario load_batch_run(const BatchPlan& plan, const BatchRun& run) {
-  Scenario sc = load_scenario(plan.scenario_file, run.options);
+  Scenario sc;
+  if (run.generated) {
+    const GeneratedScenario g = generate_scenario(run.generated->family, run.generated->seed);
+    sc = load_scenario_text(g.yaml, g.name + ".yaml", run.options);
+  } else {
+    sc = load_scenario(plan.scenario_file, run.options);
+  }
   sc.params_json = run.params_json;
   return sc;
+}
+
+std::string generated_scenario_path(const std::string& db_path, const GeneratedReference& g) {
+  const std::filesystem::path dir = std::filesystem::path(db_path).parent_path() / "scenarios";
+  return (dir / (g.family + "-" + std::to_string(g.seed) + ".yaml")).string();
 }
 
 }  // namespace robocoop::experiments

@@ -3,7 +3,10 @@
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include "robocoop/experiments/batch.hpp"
@@ -77,6 +80,22 @@ RecordedRun execute(const BatchRun& run, std::int64_t id, const BatchPlan& plan)
   return out;
 }
 
+// A generated run's scenario, as a file a user can open and run again (runs.scenario names it).
+void write_generated(const std::string& path, const GeneratedReference& g) {
+  const std::string text = generate_scenario(g.family, g.seed).yaml;
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream was;
+    was << in.rdbuf();
+    if (in && was.str() == text) return;
+  }
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) throw DatabaseError("cannot write the generated scenario " + path);
+}
+
 }  // namespace
 
 BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
@@ -92,10 +111,16 @@ BatchOutcome run_batch(const BatchPlan& plan, const std::string& db_path,
 
   std::vector<const BatchRun*> selected;
   std::vector<PlannedRun> planned;
+  std::set<std::string> written;  // generated scenario files, each written once
   for (const BatchRun& r : plan.runs) {
     if (!options.shard.selects(r.index)) continue;
     selected.push_back(&r);
-    planned.push_back({plan.scenario_file, r.seed, r.params_json});
+    std::string scenario = plan.scenario_file;
+    if (r.generated) {
+      scenario = generated_scenario_path(db_path, *r.generated);
+      if (written.insert(scenario).second) write_generated(scenario, *r.generated);
+    }
+    planned.push_back({scenario, r.seed, r.params_json});
   }
   outcome.selected = selected.size();
   const std::vector<RunState> states = db.ensure_runs(*experiment, planned);

@@ -26,7 +26,7 @@ std::vector<environment::BodySpec> bodies_of(const Scenario& sc) {
     }
   }
   for (const DisturbanceSpec& d : sc.disturbances)
-    bodies[d.agent].disturbances.push_back(d.disturbance);
+    if (!d.planner_fault && d.agent) bodies[*d.agent].disturbances.push_back(d.disturbance);
   return bodies;
 }
 
@@ -50,6 +50,9 @@ agents::Robot make_robot(const Scenario& sc, std::size_t i, const agents::RobotT
   if (a.leader) task.leader = static_cast<std::uint32_t>(*a.leader);
   task.follow_nearest = a.follow_nearest;
   task.offset = a.offset;
+  for (const DisturbanceSpec& d : sc.disturbances)
+    if (d.planner_fault && (!d.agent || *d.agent == i)) task.planner_faults.push_back(*d.planner_fault);
+  task.fault_seed = environment::Rng::stream(sc.seed, i, environment::Purpose::faults).next();
   std::unique_ptr<agents::StrategyBlock> strategy;
   if (sc.strategy) {
     auto rng = std::make_shared<environment::Rng>(
@@ -79,6 +82,15 @@ bool at_goal(const Scenario& sc, std::size_t agent, const behaviours::Pose2& p) 
   const AgentSpec& a = sc.agents[agent];
   return a.goal && std::hypot(p.x - a.goal->x(), p.y - a.goal->y()) <=
                        sc.families[a.family].robot.goal_tolerance;
+}
+
+double makespan_lower_bound(const Scenario& sc) {
+  double lb = 0.0;
+  for (const AgentSpec& a : sc.agents)
+    if (a.goal)
+      lb = std::max(lb, std::hypot(a.goal->x() - a.pose.x, a.goal->y() - a.pose.y) /
+                            sc.families[a.family].robot.limits.v_max);
+  return lb;
 }
 
 double percentile(std::vector<double> v, double q) {

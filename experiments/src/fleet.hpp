@@ -34,6 +34,10 @@ PoseRow pose_row(double t, std::uint32_t agent, const behaviours::Pose2& p,
 // a robot with no goal.
 bool at_goal(const Scenario& sc, std::size_t agent, const behaviours::Pose2& p);
 
+// The straight-line lower bound on the makespan: max over the robots with a goal of the
+// distance from start to goal over the robot's v_max (0 without goals).
+double makespan_lower_bound(const Scenario& sc);
+
 // The q-quantile of the values (nearest rank); `v` not empty.
 double percentile(std::vector<double> v, double q);
 

@@ -16,12 +16,12 @@ namespace robocoop::experiments {
 namespace {
 
 // DESIGN.md §8's metric names, in its order: reports list them so.
-constexpr std::array<const char*, 21> kMetricOrder = {
-    "makespan_s",          "goals_reached",    "robots",           "collisions_robot",
+constexpr std::array<const char*, 23> kMetricOrder = {
+    "makespan_s",          "makespan_lower_bound_s", "goals_reached",    "robots",           "collisions_robot",
     "collisions_obstacle", "min_separation_m", "min_clearance_m",  "comm_breaks",
     "path_length_m",       "energy_j",         "tracking_rmse_m",  "formation_rmse_m",
     "localisation_rmse_m", "planner_solves",   "planner_failures", "planner_ms_p50",
-    "planner_ms_p99",      "cooperations",     "sim_time_s",       "wall_s",
+    "planner_ms_p99",      "cooperations",     "safety_interventions", "sim_time_s",       "wall_s",
     "realtime_factor"};
 
 std::size_t order_of(const std::string& name) {
@@ -141,7 +141,7 @@ std::string report_table(const std::vector<SweepPoint>& points) {
     out << line;
     for (const MetricSummary& m : p.metrics) {
       std::snprintf(line, sizeof line, "    %-22s %4zu %14s %14s %14s\n", m.name.c_str(), m.n,
-                    format_metric_value(m.name, m.mean).c_str(), short_number(m.sd).c_str(),
+                    format_metric_mean(m.name, m.mean).c_str(), short_number(m.sd).c_str(),
                     short_number(m.ci95).c_str());
       out << line;
     }

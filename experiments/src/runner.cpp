@@ -245,6 +245,7 @@ class Simulation::Run {
     if (with_goal_ > 0) {
       if (reached_ == with_goal_)
         add("makespan_s", *std::max_element(reached_at_.begin(), reached_at_.end()));
+      add("makespan_lower_bound_s", makespan_lower_bound(sc_));
       add("goals_reached", static_cast<double>(reached_));
     }
     add("robots", static_cast<double>(robots_.size()));
@@ -285,6 +286,14 @@ class Simulation::Run {
       }
     }
     if (sc_.strategy) add("cooperations", static_cast<double>(cooperations_));
+    // The Safety block's changes to the trackers' commands, over every robot that runs one.
+    std::uint64_t interventions = 0;
+    bool filtered = false;
+    for (const agents::Robot& r : robots_) {
+      filtered = filtered || r.safety_enabled();
+      interventions += r.safety_interventions();
+    }
+    if (filtered) add("safety_interventions", static_cast<double>(interventions));
     add("sim_time_s", sim_time);
     add("wall_s", wall);
     add("realtime_factor", wall > 0.0 ? sim_time / wall : std::numeric_limits<double>::max());

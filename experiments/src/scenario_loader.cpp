@@ -636,6 +636,28 @@ FamilySpec read_family(MapReader r, const std::string& name, const Timing& timin
     m.finish();
   }
   {
+    MapReader m = r.map("safety");
+    agents::SafetyConfig& sf = c.safety;
+    sf.method = m.choice("method", "barrier", {"barrier", "none"},
+                         "the safety layer under the tracker: barrier (control barrier functions, "
+                         "docs/safety.md) or none (to measure against)") == "none"
+                    ? agents::SafetyMethod::none
+                    : agents::SafetyMethod::barrier;
+    behaviours::BarrierParams& b = sf.barrier;
+    b.gain = m.number("gain", b.gain, positive(),
+                      "barrier: gamma, how fast the distance to spare may shrink near it, 1/s");
+    b.margin = m.number("margin", b.margin, non_negative(), "barrier: added to every safe distance, m");
+    b.lookahead = m.number("lookahead", b.lookahead, config::Range{0.001, 1.0, false, false},
+                           "barrier: the controlled point this far ahead of the centre, m");
+    b.braking = m.number("braking", b.braking, config::Range{0.0, 1.0, true, false},
+                         "barrier: the share of a_max the braking branch assumes");
+    b.latency = m.number("latency", b.latency, config::Range{0.0, 10.0, false, false},
+                         "barrier: the command acts this late (control period, wheel loop), s");
+    sf.memory = m.number("memory", sf.memory, non_negative(),
+                         "barrier: a neighbour gone silent stays a growing disc this long, s");
+    m.finish();
+  }
+  {
     MapReader m = r.map("communication");
     c.broadcast_period =
         m.number("period", c.broadcast_period, positive(), "state broadcast period, s");
@@ -1251,15 +1273,31 @@ Scenario load_root(const std::string& file, const Node& root, config::Overrides&
 
   for (std::size_t i = 0; i < disturbances.size(); ++i) {
     MapReader d(ctx, disturbances[i], "disturbances." + std::to_string(i), "disturbances.<index>");
-    auto agent = d.text("agent", "id of the disturbed robot", true);
+    const bool fault =
+        d.choice("kind", "bias", {"bias", "planner_failure"},
+                 "bias: added to what the body does; planner_failure: flatness planner solves fail "
+                 "(docs/safety.md)") == "planner_failure";
+    const auto agent = d.text("agent",
+                              fault ? "id of the robot whose solves fail (default: every robot)"
+                                    : "id of the disturbed robot",
+                              !fault);
     DisturbanceSpec spec;
     spec.disturbance.from = d.number("from", 0.0, non_negative(), "start, s");
     spec.disturbance.to =
         d.number("to", sc.duration, non_negative(), "end, s (default: the duration)");
-    spec.disturbance.v_bias =
-        d.number("v_bias", 0.0, config::any(), "added to the realised v, m/s");
-    spec.disturbance.w_bias =
-        d.number("w_bias", 0.0, config::any(), "added to the realised omega, rad/s");
+    if (fault) {
+      reject_key(d, "v_bias", "a bias disturbance (kind: bias)");
+      reject_key(d, "w_bias", "a bias disturbance (kind: bias)");
+      const auto share = d.number("share", config::Range{0.0, 1.0, true, false},
+                                  "planner_failure: the share of solves that fail, in (0, 1]", true);
+      spec.planner_fault = agents::PlannerFault{spec.disturbance.from, spec.disturbance.to, share.value_or(0.0)};
+    } else {
+      reject_key(d, "share", "a planner_failure disturbance (kind: planner_failure)");
+      spec.disturbance.v_bias =
+          d.number("v_bias", 0.0, config::any(), "added to the realised v, m/s");
+      spec.disturbance.w_bias =
+          d.number("w_bias", 0.0, config::any(), "added to the realised omega, rad/s");
+    }
     d.finish();
     if (spec.disturbance.to <= spec.disturbance.from)
       d.context().diag.error(d.where_given({"to", "from"}),
@@ -1268,7 +1306,10 @@ Scenario load_root(const std::string& file, const Node& root, config::Overrides&
                                  " s) after it starts ('from', " +
                                  config::format_number(spec.disturbance.from) + " s)");
 
-    if (!agent) continue;
+    if (!agent) {
+      if (fault) sc.disturbances.push_back(spec);
+      continue;
+    }
     auto it = std::find_if(sc.agents.begin(), sc.agents.end(),
                            [&](const AgentSpec& a) { return a.id == *agent; });
     if (it == sc.agents.end()) {

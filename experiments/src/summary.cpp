@@ -1,5 +1,6 @@
 #include "robocoop/experiments/summary.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 namespace robocoop::experiments {
@@ -9,7 +10,8 @@ namespace {
 bool is_count(const std::string& name) {
   return name == "goals_reached" || name == "robots" || name == "collisions_robot" ||
          name == "collisions_obstacle" || name == "comm_breaks" || name == "planner_solves" ||
-         name == "planner_failures" || name == "cooperations";
+         name == "planner_failures" || name == "cooperations" || name == "safety_interventions" ||
+         name == "deadlocks" || name == "followers_settled";
 }
 
 }  // namespace
@@ -25,6 +27,13 @@ std::string format_metric_value(const std::string& name, double value) {
   } else {
     std::snprintf(buf, sizeof buf, "%.3f", value);
   }
+  return buf;
+}
+
+std::string format_metric_mean(const std::string& name, double mean) {
+  if (!is_count(name) || mean == std::round(mean)) return format_metric_value(name, mean);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f", mean);
   return buf;
 }
 

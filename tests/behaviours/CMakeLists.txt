@@ -18,3 +18,7 @@ robocoop_test(test_localisation
 
 # Perception: range scans to obstacle estimates (clusters, circle fits, split-and-merge).
 robocoop_test(test_perception SOURCES test_scan_obstacles.cpp LIBS robocoop_behaviours)
+
+# Safety: the barrier filter alone (pairs, walls, corners, stale and silent neighbours, cars,
+# infeasible starts) and its 2-variable programme against brute force.
+robocoop_test(test_safety SOURCES test_halfplane_qp.cpp test_barrier_filter.cpp LIBS robocoop_behaviours)

@@ -27,7 +27,7 @@ TEST(NeighbourTable, ExpiresSilentNeighboursInOrder) {
   t.receive({2, -1, 0.9, {}, {}, 0.2});
   t.receive({3, -1, 0.1, {}, {}, 0.2});
   std::vector<std::uint32_t> lost;
-  t.expire(1.0, 0.5, [&](std::uint32_t id) { lost.push_back(id); });
+  t.expire(1.0, 0.5, [&](const NeighbourState& n) { lost.push_back(n.id); });
   EXPECT_EQ(lost, (std::vector<std::uint32_t>{1, 3}));  // in id order
   ASSERT_EQ(t.all().size(), 1u);
   EXPECT_EQ(t.all()[0].id, 2u);

@@ -10,3 +10,7 @@ add_dependencies(test_roslibjs robocoop)
 # serve-sim alone: what it refuses from clients, its own watchdog in simulated time, its limits.
 robocoop_test(test_serve_sim_cli SOURCES test_serve_sim_cli.cpp LIBS robocoop_environment)
 add_dependencies(test_serve_sim_cli robocoop)
+# The safety layer and the generated suite end to end: generate, blind robots, injected planner
+# failures, a CI-sized slice of the suite with a lossy radio and failing solves.
+robocoop_test(test_safety_cli SOURCES test_safety_cli.cpp LIBS SQLite::SQLite3)
+add_dependencies(test_safety_cli robocoop)

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../scratch_folder.hpp"
 #include "../sqlite_rows.hpp"
 
 namespace {
@@ -36,23 +37,9 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-class Cli : public ::testing::Test {
+class Cli : public robocoop::test_support::ScratchFolderTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("robocoop-cli-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path path(const std::string& name) const { return dir_ / name; }
-
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path(name)) << text;
-    return path(name);
-  }
+  Cli() : ScratchFolderTest("robocoop-cli") {}
 
   Outcome robocoop(const std::string& args) const {
     const std::string cmd =
@@ -64,8 +51,6 @@ class Cli : public ::testing::Test {
     o.err = slurp(path("err.txt"));
     return o;
   }
-
-  fs::path dir_;
 };
 
 std::vector<std::string> rows(const fs::path& db, const std::string& sql) {
@@ -107,7 +92,10 @@ TEST_F(Cli, RunsTheTriangleDemoIntoTheDatabase) {
       "path_length_m",       "energy_j",         "tracking_rmse_m",  "formation_rmse_m",
       "localisation_rmse_m", "planner_solves",   "planner_failures", "planner_ms_p50",
       "planner_ms_p99",      "cooperations",     "sim_time_s",       "wall_s",
-      "realtime_factor"};
+      "realtime_factor",
+      // DESIGN.md section 12's
+      "makespan_lower_bound_s", "safety_interventions", "deadlocks", "settle_time_s",
+      "followers_settled"};
   for (const std::string& name : rows(db, "SELECT name FROM metrics"))
     EXPECT_TRUE(contract.count(name)) << name;
   EXPECT_EQ(one(db, "SELECT count(*) FROM metrics WHERE name LIKE 'planner%'"), "4");
@@ -240,13 +228,13 @@ TEST_F(Cli, MissingFileAndBadArgumentsExitWithTwo) {
 }
 
 TEST_F(Cli, CollisionsAreRecordedAndTheRunGoesOn) {
-  // Two robots that do not avoid anything, driven at each other.
+  // Two robots that do not avoid anything, driven at each other (no safety layer either).
   const fs::path sc = write("crash.yaml", R"yaml(
 robocoop: 1
 name: crash
 duration: 20
 families:
-  Blind: { planner: { method: reactive, k_obstacle: 0, k_robot: 0 } }
+  Blind: { planner: { method: reactive, k_obstacle: 0, k_robot: 0 }, safety: { method: none } }
 agents:
   - { id: A, family: Blind, pose: [0, 0, 0], goal: [4, 0] }
   - { id: B, family: Blind, pose: [4, 0, 3.14159], goal: [0, 0] }

@@ -28,6 +28,9 @@ robocoop_test(test_car_like_runs SOURCES test_car_like_runs.cpp LIBS robocoop_ex
 # Localisation in whole runs: odometry dead reckoning, its drift, the localisation metric.
 robocoop_test(test_localisation_runs SOURCES test_localisation_runs.cpp LIBS robocoop_experiments)
 robocoop_test(test_perception_runs SOURCES test_perception_runs.cpp LIBS robocoop_experiments)
+# Generated scenarios: every family loads, holds only what a user writes first, over the stated
+# ranges; `generate:` plans and the report per family.
+robocoop_test(test_generate SOURCES test_generate.cpp LIBS robocoop_experiments SQLite::SQLite3 nlohmann_json::nlohmann_json)
 robocoop_test(test_batch SOURCES test_batch.cpp LIBS robocoop_experiments SQLite::SQLite3 nlohmann_json::nlohmann_json)
 robocoop_test(test_background_sink SOURCES test_background_sink.cpp LIBS robocoop_experiments)
 robocoop_test(test_replay_html SOURCES test_replay_html.cpp LIBS robocoop_experiments)

@@ -21,9 +21,11 @@ TEST(PerceptionRuns, UnknownMapIsCrossedOnWhatTheScansShow) {
 }
 
 TEST(PerceptionRuns, WithoutTheMapASparseScanIsAllTheRobotsHave) {
-  // Eight beams miss most of the posts: without the map the robots run into them; with it
-  // (the file's obstacles, exact) the same sensor is enough.
-  const std::vector<std::string> sparse = {"families.Robot.sensors.range.beams=8", "duration=30"};
+  // Eight beams miss most of the posts: without the map the planner runs the robots into them
+  // (the safety layer, which would see what the scan sees, is off here); with it (the file's
+  // obstacles, exact) the same sensor is enough.
+  const std::vector<std::string> sparse = {"families.Robot.sensors.range.beams=8", "duration=30",
+                                           "families.Robot.safety.method=none"};
   const Outcome blind = run_support::run_shipped("unknown-map.yaml", sparse);
   EXPECT_GT(blind.metric("collisions_obstacle"), 0.0);
   std::vector<std::string> known = sparse;

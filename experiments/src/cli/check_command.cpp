@@ -190,8 +190,14 @@ int check_command(const CheckArgs& args) {
                 "': .yaml (scenario), .interactions, .matrix, or --as interactions|matrix");
       if (is_batch_plan(file)) {
         const BatchPlan plan = load_batch_plan(file);
+        std::set<std::string> generated;
+        for (const BatchRun& r : plan.runs)
+          if (r.generated) generated.insert(r.generated->family + ":" + std::to_string(r.generated->seed));
+        const std::string of = plan.scenario_file.empty()
+                                   ? std::to_string(generated.size()) + " generated scenarios"
+                                   : plan.scenario_file;
         std::printf("%s: ok (batch plan '%s', %zu runs of %s)\n", file.c_str(), plan.name.c_str(),
-                    plan.runs.size(), plan.scenario_file.c_str());
+                    plan.runs.size(), of.c_str());
         continue;
       }
       SettingsLog log;

@@ -79,6 +79,20 @@ int run_cli(int argc, char** argv) {
       "--explain", check.explain,
       "print every setting with its value and meaning (the defaults when no file is given)");
 
+  cli::GenerateArgs generate;
+  CLI::App* generate_cmd = app.add_subcommand(
+      "generate", "write generated scenarios of one family, one per seed (docs/suite.md)");
+  generate_cmd
+      ->add_option("family", generate.family,
+                   "cross, swap, pass, corridor, clutter, formation or landmark")
+      ->required();
+  generate_cmd->add_option("outdir", generate.outdir, "folder for the files (created if absent)")
+      ->required();
+  generate_cmd->add_option("--count", generate.count, "how many scenarios (seeds seed .. seed + count - 1)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000}));
+  generate_cmd->add_option("--seed", generate.seed, "the first seed");
+  generate_cmd->add_flag("--quiet", generate.quiet, "do not list the files written");
+
   cli::AgentArgs agent;
   CLI::App* agent_cmd = app.add_subcommand(
       "agent", "run one robot's blocks against its body through rosbridge (docs/connector.md)");
@@ -126,6 +140,7 @@ int run_cli(int argc, char** argv) {
     if (batch_cmd->parsed()) return cli::batch_command(batch);
     if (merge_cmd->parsed()) return cli::merge_command(merge);
     if (report_cmd->parsed()) return cli::report_command(report);
+    if (generate_cmd->parsed()) return cli::generate_command(generate);
     if (agent_cmd->parsed()) return cli::agent_command(agent);
     if (serve_cmd->parsed()) return cli::serve_sim_command(serve);
   } catch (const std::filesystem::filesystem_error& e) {

@@ -61,6 +61,15 @@ struct ReportArgs {
 };
 int report_command(const ReportArgs& args);
 
+struct GenerateArgs {
+  std::string family;
+  std::uint64_t count = 1;
+  std::uint64_t seed = 1;
+  std::string outdir;
+  bool quiet = false;
+};
+int generate_command(const GenerateArgs& args);
+
 struct AgentArgs {
   std::string scenario;
   std::string id;

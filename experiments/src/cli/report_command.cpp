@@ -11,6 +11,7 @@
 #include "robocoop/experiments/replay_html.hpp"
 #include "robocoop/experiments/report.hpp"
 #include "robocoop/experiments/scenario.hpp"
+#include "robocoop/experiments/suite_report.hpp"
 #include "robocoop/experiments/summary.hpp"
 #include "robocoop/experiments/sweep_plot.hpp"
 #include "robocoop/experiments/trajectory_plot.hpp"
@@ -107,7 +108,8 @@ Scenario scenario_of(const StoredRun& run) {
       nlohmann::json::parse(run.params.empty() ? "{}" : run.params, nullptr, false);
   if (params.is_object())
     for (const auto& [key, value] : params.items())
-      options.overrides.push_back(key + "=" + value.dump());
+      if (key != "scenario")  // a generated run's scenario, which runs.scenario names
+        options.overrides.push_back(key + "=" + value.dump());
   return load_scenario(run.scenario, options);
 }
 
@@ -193,7 +195,14 @@ int report_command(const ReportArgs& args) {
       return 0;
     }
     const std::vector<SweepPoint> points = summarise_database(args.db);
-    std::cout << report_table(points);
+    // The runs of generated scenarios are summarised per family (suite_table), not one
+    // scenario at a time.
+    std::vector<SweepPoint> plain;
+    for (const SweepPoint& p : points) {
+      const nlohmann::json params = nlohmann::json::parse(p.params, nullptr, false);
+      if (!(params.is_object() && params.contains("scenario"))) plain.push_back(p);
+    }
+    std::cout << report_table(plain) << suite_table(summarise_suite(args.db));
     if (!args.svg.empty()) {
       // One file per experiment and numeric swept parameter.
       std::map<std::int64_t, std::vector<SweepPoint>> by_experiment;

@@ -18,6 +18,7 @@
 
 #include "robocoop/agents/robot_config.hpp"
 #include "robocoop/behaviours/planning/flatness_planner.hpp"
+#include "robocoop/environment/random.hpp"
 
 namespace robocoop::agents {
 
@@ -36,7 +37,8 @@ struct PlannerStats {
 
 class FlatnessNavigator {
  public:
-  FlatnessNavigator(const RobotConfig& config, const RobotTiming& timing);
+  FlatnessNavigator(const RobotConfig& config, const RobotTiming& timing,
+                    std::vector<PlannerFault> faults = {}, std::uint64_t fault_seed = 0);
 
   struct Inputs {
     double now = 0.0;
@@ -84,11 +86,15 @@ class FlatnessNavigator {
   std::optional<Eigen::Vector2d> way_out(const Inputs& in, const Eigen::Vector2d& at,
                                          const Eigen::Vector2d& way) const;
   behaviours::PlanOutcome solve(const behaviours::PlanningProblem& p,
-                                const behaviours::Section* warm, PlannerStats& stats) const;
+                                const behaviours::Section* warm, PlannerStats& stats);
+  // Whether an injected fault fails the solve of the section starting at `start`.
+  bool injected_failure(double start);
 
   RobotConfig config_;
   RobotTiming timing_;
   behaviours::FlatnessPlanner planner_;
+  std::vector<PlannerFault> faults_;
+  environment::Rng fault_rng_;
   bool started_ = false;
   double next_start_ = 0.0;     // tau_{k+1}: the start of the section being prepared
   double plan_at_ = 0.0;        // tau_k + T_c / 2: when the planned step runs

@@ -2,7 +2,8 @@
 // A Robot agent: the block pipeline of the seed's Fig. 1, run on one robot from what its body
 // reports through RobotIO, and nothing else. Per control period:
 //   Localisation -> Communication (receive) -> Perception -> Strategy (every strategy period)
-//   -> Path planning -> Tracking -> Actuator feedback -> body, then Communication (send).
+//   -> Path planning -> Tracking -> Safety -> Actuator feedback -> body, then Communication
+//   (send).
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -12,6 +13,7 @@
 
 #include "robocoop/agents/flatness_navigator.hpp"
 #include "robocoop/agents/robot_config.hpp"
+#include "robocoop/agents/safety_block.hpp"
 #include "robocoop/agents/strategy_block.hpp"
 #include "robocoop/behaviours/communication/neighbour_table.hpp"
 #include "robocoop/behaviours/planning/reactive_planner.hpp"
@@ -55,6 +57,9 @@ class Robot {
   const StrategyState& strategy() const { return strategy_state_; }
   double battery_level() const { return battery_.level(); }
   const PlannerStats& planner_stats() const { return planner_stats_; }
+  // Control periods in which the Safety block changed the tracker's command.
+  std::uint64_t safety_interventions() const { return safety_.interventions(); }
+  bool safety_enabled() const { return safety_.enabled(); }
   // What it knows of its neighbours: their last broadcasts.
   const behaviours::NeighbourTable& neighbours() const { return neighbours_; }
   // The section the flatness planner has the robot execute now (invalid for other planners).
@@ -81,6 +86,11 @@ class Robot {
   void decide(double now);
   bool plan(double now);
   behaviours::Twist track();
+  // The Safety block's command for what the tracker wants (docs/safety.md).
+  behaviours::Twist make_safe(const behaviours::Twist& wanted, double now);
+  // The position error of the estimate (m, about two standard deviations where the
+  // localiser knows it; 0 for ground truth and dead reckoning).
+  double position_error() const;
   behaviours::Twist actuate(const behaviours::Twist& wanted) const;
   void send(environment::RobotIO& io, double now);
   // How far from this robot a neighbour's last reported position may be and still matter to
@@ -94,6 +104,7 @@ class Robot {
 
   behaviours::ReactivePlanner reactive_;
   behaviours::SlidingModeTracker sliding_mode_;
+  SafetyBlock safety_;
   std::optional<behaviours::Pose2> dead_reckoning_;        // `localisation: odometry`
   std::optional<behaviours::Twist> last_odometry_;         // its last reading
   std::optional<behaviours::MonoLandmarkLocaliser> mono_;  // `localisation: mono-landmark`

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "robocoop/behaviours/actuation/battery.hpp"
 #include "robocoop/behaviours/actuation/differential_drive.hpp"
@@ -17,6 +18,7 @@
 #include "robocoop/behaviours/perception/scan_obstacles.hpp"
 #include "robocoop/behaviours/planning/flatness_planner.hpp"
 #include "robocoop/behaviours/planning/reactive_planner.hpp"
+#include "robocoop/behaviours/safety/barrier_filter.hpp"
 #include "robocoop/behaviours/tracking/kanayama.hpp"
 #include "robocoop/behaviours/tracking/sliding_mode.hpp"
 
@@ -25,6 +27,17 @@ namespace robocoop::agents {
 enum class PlannerMethod { reactive, flatness };
 enum class TrackerMethod { kanayama, sliding_mode };
 enum class LocalisationMethod { ground_truth, odometry, mono_landmark, ekf_bearing };
+enum class SafetyMethod { none, barrier };
+
+// The Safety block (docs/safety.md): the barrier filter under the tracker's command, or none
+// (to measure against).
+struct SafetyConfig {
+  SafetyMethod method = SafetyMethod::barrier;
+  behaviours::BarrierParams barrier;
+  // A neighbour gone silent (forgotten by the Communication block) stays a growing disc for
+  // this long, then is dropped: by then it is taken to be out of radio range (docs/safety.md).
+  double memory = 2.0;  // s
+};
 
 // Localisation from one landmark (`mono-landmark`, `ekf-bearing`): which one, where the robot's
 // map puts it, and each method's settings (docs/localisation.md).
@@ -71,6 +84,7 @@ struct RobotConfig {
   // The walls, when the robot knows them (the planner keeps inside): lower-left, upper-right.
   std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> bounds;
   TrackerMethod tracker = TrackerMethod::sliding_mode;
+  SafetyConfig safety;
   behaviours::KanayamaGains kanayama;  // the kanayama tracker, and the sliding mode's nominal law
   behaviours::SlidingModeGains sliding_mode;  // its switching part
   behaviours::EnergyModel energy;             // for the robot's own account of the energy it uses
@@ -84,6 +98,15 @@ struct RobotConfig {
   double neighbour_timeout = 0.5;  // s, a neighbour unheard for longer is forgotten
 };
 
+// Planner failures injected to test a stack (`disturbances: { kind: planner_failure }`,
+// docs/safety.md): within [from, to) each solve of the flatness planner fails with probability
+// `share`, as a solver failure would, drawn from the robot's own random stream.
+struct PlannerFault {
+  double from = 0.0;
+  double to = 0.0;
+  double share = 0.0;
+};
+
 // What this robot is asked to do.
 struct RobotTask {
   std::optional<behaviours::Pose2> start;  // the true start, for `localisation: odometry` only
@@ -94,6 +117,8 @@ struct RobotTask {
   bool follow_nearest = false;          // a follower of the closest robot (the local-leader rule)
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();  // slot in the leader's frame
   bool follower() const { return leader || follow_nearest; }
+  std::vector<PlannerFault> planner_faults;  // what it is subjected to, for testing
+  std::uint64_t fault_seed = 0;              // the seed of its fault stream
 };
 
 // The block rates (DESIGN.md §3); physics_dt belongs to the simulator.

@@ -20,6 +20,7 @@ enum class Purpose : std::uint64_t {
   radio,
   layout,
   strategy,
+  faults,  // injected planner failures (`disturbances: { kind: planner_failure }`)
 };
 
 // SplitMix64's finaliser: a bijective mix of 64 bits.

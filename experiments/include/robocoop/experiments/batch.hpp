@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "robocoop/experiments/generate.hpp"
 #include "robocoop/experiments/scenario.hpp"
 
 namespace robocoop::experiments {
@@ -19,17 +20,23 @@ namespace robocoop::experiments {
 // One run of a plan: its sweep point and seed. Its scenario was loaded and validated when the
 // plan was, and is loaded again where it runs (keeping them all would cost tens of KB a run).
 struct BatchRun {
-  std::size_t index = 0;  // in the plan's order: sweep points (first key slowest), then seeds
+  // In the plan's order: generated scenarios (for a `generate:` plan), then sweep points (first
+  // key slowest), then seeds.
+  std::size_t index = 0;
   std::uint64_t seed = 0;
-  std::string params_json;  // the sweep point, as runs.params
-  LoadOptions options;      // the sweep point and the plan's record settings as --set, the seed
+  // The sweep point, as runs.params; a generated run's also names its scenario
+  // ({"scenario": "cross-17", ...}), so that the runs of one seed stay apart.
+  std::string params_json;
+  LoadOptions options;  // the sweep point and the plan's record settings as --set, the seed
+  // The generated scenario it runs (a `generate:` plan), else the plan's `scenario`.
+  std::optional<GeneratedReference> generated;
 };
 
 struct BatchPlan {
   std::string file;
   std::string text;  // the plan as written (experiments.plan)
   std::string name;
-  std::string scenario_file;  // resolved against the plan's folder
+  std::string scenario_file;  // resolved against the plan's folder; empty for a `generate:` plan
   bool record_poses = true;
   double timeout_s = 0.0;  // wall seconds per run; 0: none
   std::vector<BatchRun> runs;
@@ -42,6 +49,11 @@ BatchPlan load_batch_plan(const std::string& file);
 
 // The run's scenario, as the plan's loading validated it.
 Scenario load_batch_run(const BatchPlan& plan, const BatchRun& run);
+
+// Where a generated run's scenario file is written for a batch into `db_path`: the folder
+// `scenarios/` beside the database, as <family>-<seed>.yaml (runs.scenario names it, so that
+// `report --run`, replays and `robocoop run` read the very file).
+std::string generated_scenario_path(const std::string& db_path, const GeneratedReference& g);
 
 // Every N-th run, from the K-th (0 <= K < N): `--shard K/N`, or a Slurm array's
 // SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.

@@ -63,9 +63,12 @@ struct AgentSpec {
   SourceLocation goal_where;  // its goal (likewise)
 };
 
+// `disturbances:` items: a bias on what a robot's body does (`kind: bias`, the default), or
+// injected planner failures (`kind: planner_failure`) on one robot or, without `agent`, on all.
 struct DisturbanceSpec {
-  std::size_t agent = 0;
+  std::optional<std::size_t> agent;  // none: every robot (planner_failure only)
   environment::Disturbance disturbance;
+  std::optional<agents::PlannerFault> planner_fault;
 };
 
 struct Scenario {

@@ -25,7 +25,7 @@ class NeighbourTable {
   void receive(const NeighbourState& state);
 
   // Forgets the neighbours heard from last more than `timeout` before `now`; calls
-  // on_lost(id) for each, in increasing id order.
+  // on_lost(state), with the last state heard, for each, in increasing id order.
   template <typename OnLost>
   void expire(double now, double timeout, OnLost&& on_lost) {
     // Called every control period: nothing is moved unless something expires.
@@ -34,7 +34,7 @@ class NeighbourTable {
     std::size_t kept = i;
     for (; i < entries_.size(); ++i) {
       if (now - entries_[i].stamp > timeout) {
-        on_lost(entries_[i].id);
+        on_lost(static_cast<const NeighbourState&>(entries_[i]));
       } else {
         entries_[kept++] = entries_[i];
       }
