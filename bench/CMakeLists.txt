@@ -17,3 +17,6 @@ add_executable(robocoop_bench_connector bench_connector.cpp)
 target_link_libraries(robocoop_bench_connector PRIVATE robocoop_environment benchmark::benchmark robocoop_options)
 target_compile_definitions(robocoop_bench_connector PRIVATE ROBOCOOP_BINARY="$<TARGET_FILE:robocoop>")
 add_dependencies(robocoop_bench_connector robocoop)
+# The Safety block: the barrier filter, its half-plane programme, and the block itself.
+add_executable(robocoop_bench_safety bench_safety.cpp)
+target_link_libraries(robocoop_bench_safety PRIVATE robocoop_agents robocoop_behaviours benchmark::benchmark robocoop_options)

@@ -157,7 +157,8 @@ PlanOutcome FlatnessPlanner::solve(SectionProgram& program, std::vector<double>&
       if (peak) more.push_back(dense_[k]);
     }
     if (round == 2 || more.empty() || result == nlopt::MAXTIME_REACHED || out.evaluations >= budget) {
-      out.failure = "infeasible: a constraint is violated by " + std::to_string(out.max_violation) +
+      out.failure = "infeasible: " + program.worst_constraint(x.data(), dense_) + " violated by " +
+                    std::to_string(out.max_violation) +
                     (result == nlopt::MAXEVAL_REACHED   ? " (evaluation cap reached)"
                      : result == nlopt::MAXTIME_REACHED ? " (time cap reached)"
                                                         : "");

@@ -1,6 +1,7 @@
 #include "robocoop/behaviours/planning/section_program.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -923,6 +924,70 @@ double SectionProgram::worst_violation(const double* x, std::span<const BasisSam
   equality(x, eq, nullptr);
   for (int i = 0; i < equalities(); ++i) worst = std::max(worst, std::isfinite(eq[i]) ? std::abs(eq[i]) : std::numeric_limits<double>::infinity());
   return worst;
+}
+
+std::string SectionProgram::row_name(int row) const {
+  static constexpr const char* kRates[] = {"speed", "turn rate", "acceleration", "turn acceleration"};
+  if (row < 4) return kRates[row];
+  row -= 4;
+  if (problem_.max_curvature) {
+    if (row < 2) return "curvature";
+    row -= 2;
+  }
+  if (row < static_cast<int>(obstacles_.size())) return "clearance from an obstacle";
+  row -= static_cast<int>(obstacles_.size());
+  const int walls = static_cast<int>(std::count(walls_.begin(), walls_.end(), true));
+  if (row < walls) return "clearance from a wall";
+  row -= walls;
+  for (std::size_t i = 0; i < problem_.neighbours.size(); ++i) {
+    if (avoid_[i] && row-- == 0) return "separation from a neighbour";
+    if (connect_[i] && row-- == 0) return "radio range of a neighbour";
+  }
+  return "deviation from the intuitive section";
+}
+
+std::string SectionProgram::worst_constraint(const double* x, std::span<const BasisSample> sampling) const {
+  const Curve cv = curve(x);
+  double worst = -std::numeric_limits<double>::infinity();
+  std::string what;
+  const auto consider = [&](double v, const auto& name) {
+    if (!std::isfinite(v)) v = std::numeric_limits<double>::infinity();
+    if (v > worst) {
+      worst = v;
+      what = name();
+    }
+  };
+  std::vector<double> rows(static_cast<std::size_t>(per_sample_));
+  for (const BasisSample& bs : sampling) {
+    sample_rows(cv, bs, 0.0, rows.data(), nullptr);
+    for (int k = 0; k < per_sample_; ++k)
+      consider(rows[static_cast<std::size_t>(k)], [&] {
+        char at[32];
+        std::snprintf(at, sizeof at, " at %.2f s", bs.s * cv.T);
+        return row_name(k) + at;
+      });
+  }
+  std::vector<double> extra(static_cast<std::size_t>(extra_rows_));
+  extra_rows(cv, extra.data(), nullptr);
+  // In the order extra_rows() writes them.
+  std::size_t k = 0;
+  if (at_rest_) {
+    consider(extra[k++], [] { return std::string("setting off forward from rest"); });
+    consider(extra[k++], [] { return std::string("acceleration from rest"); });
+  }
+  for (std::size_t i = 0; i < departure_.size(); ++i)
+    consider(extra[k++], [] { return std::string("heading reachable from the start"); });
+  if (goal_heading_) consider(extra[k++], [] { return std::string("arriving along the goal heading"); });
+  for (int i = 0; i + 1 < cv.n; ++i) consider(extra[k++], [] { return std::string("speed between the samples"); });
+  for (; k < extra.size(); ++k) consider(extra[k], [] { return std::string("deviation from the intuitive section"); });
+  double eq[3] = {0.0, 0.0, 0.0};
+  equality(x, eq, nullptr);
+  consider(std::abs(eq[0]), [] { return std::string("turn-rate continuity at the start"); });
+  if (goal_heading_) consider(std::abs(eq[1]), [] { return std::string("goal heading"); });
+  if (straight_start_) consider(std::abs(eq[goal_heading_ ? 2 : 1]), [] { return std::string("straight start"); });
+  // The cusp check of worst_violation() has no row of its own.
+  if (worst_violation(x, sampling) > worst + 1e-12) return "a cusp (the heading turning faster than w_max)";
+  return what;
 }
 
 Section SectionProgram::section(const double* x) const {

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -68,6 +69,9 @@ class SectionProgram {
   std::vector<double> violation_at(const double* x, std::span<const BasisSample> sampling) const;
   // The largest violation of everything: the inequalities at `sampling`, the extra rows, |h|.
   double worst_violation(const double* x, std::span<const BasisSample> sampling) const;
+  // What that largest violation is, in words ("separation from a neighbour at 1.40 s"), for
+  // the planner_fallback event.
+  std::string worst_constraint(const double* x, std::span<const BasisSample> sampling) const;
 
   Section section(const double* x) const;
   double duration(const double* x) const;
@@ -109,6 +113,8 @@ class SectionProgram {
   // Adds g, a gradient with respect to z^(d)(s) at b, to the columns of the free control points
   // (not the duration's: its callers add what moves with T).
   void chain_at(const Curve& c, const BasisSample& b, int d, const Eigen::Vector2d& g, double* jac) const;
+  // The name of per-sample row `row` (0 .. per_sample() - 1), as sample_rows() lays them out.
+  std::string row_name(int row) const;
   // A car's equality from rest, h x z'''(0) = 0: one row at out (and jac, if not null).
   void straight_start(const Curve& c, double* out, double* jac) const;
 
