@@ -3,6 +3,9 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
 
 #include "robocoop/behaviours/planning/guide.hpp"
 
@@ -172,6 +175,12 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
       // At rest within the clearance of an obstacle, facing it: a section sets off forward, so
       // it would graze the obstacle; turn away from it first.
       intuitive_ = turn_toward(at + *away);
+    } else if (turns_at_rest && recover_) {
+      // The planned step found nothing from here last period (a neighbour in the way): face a
+      // way out first.
+      recover_ = false;
+      const double heading = free_heading(in, at, way, stuck_);
+      intuitive_ = turn_toward(at + Eigen::Vector2d(std::cos(heading), std::sin(heading)));
     } else {
       const behaviours::PlanningProblem p = problem(in, next_start_, from_);
       const behaviours::PlanOutcome o = solve(p, &current_, stats);
@@ -180,10 +189,17 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
       } else {
         ++stats.failures;
         notices.push_back({"planner_fallback", "intuitive section: " + o.failure});
-        // From rest a turn toward the way on may open it; otherwise (and for a car) brake.
-        intuitive_ = turns_at_rest && off > kTurnFallback
-                         ? turn_toward(way)
-                         : behaviours::braking_section(from_, next_start_, brake, Tc, turn_brake);
+        // From rest a turn may open the way: toward the way on the first time when it is off the
+        // heading, else to a way out (another each time); a car (and a robot under way) brakes.
+        if (turns_at_rest) {
+          ++stuck_;
+          const double heading = stuck_ == 1 && off > kTurnFallback
+                                     ? std::atan2(way.y() - at.y(), way.x() - at.x())
+                                     : free_heading(in, at, way, stuck_);
+          intuitive_ = turn_toward(at + Eigen::Vector2d(std::cos(heading), std::sin(heading)));
+        } else {
+          intuitive_ = behaviours::braking_section(from_, next_start_, brake, Tc, turn_brake);
+        }
       }
     }
     next_ = intuitive_;
@@ -223,14 +239,23 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
       }
       if (o.solved) {
         next_ = o.section;
+        stuck_ = 0;
       } else {
-        // No section keeps clear of the neighbours from tau_{k+1}: brake now, not at tau_{k+1}.
+        // No section keeps clear of the neighbours from tau_{k+1}: brake now, not at tau_{k+1};
+        // from rest, face a way out next period.
+        const bool at_rest = turns_in_place() && from_.twist.v < kRest;
         brake_now(in);
         ++stats.failures;
         notices.push_back({"planner_fallback", "planned section: " + o.failure});
+        if (at_rest) {
+          ++stuck_;
+          recover_ = true;
+        }
       }
     } else if (!conflicts_.empty() && intuitive_.kind == Section::Kind::turn) {
       next_ = intuitive_;  // a turn in place keeps the robot where it is: no conflict to resolve
+    } else if (intuitive_.kind == Section::Kind::spline) {
+      stuck_ = 0;  // a section was found, and nothing is in its way
     }
   }
   // A neighbour that announces it brakes will do so (it is not a plan it may still change): if
@@ -328,6 +353,57 @@ std::optional<Eigen::Vector2d> FlatnessNavigator::across(const Inputs& in,
     return across_on_the_way_side(away, *to);
   }
   return std::nullopt;
+}
+
+double FlatnessNavigator::free_heading(const Inputs& in, const Eigen::Vector2d& at, const Eigen::Vector2d& way,
+                                       int nth) const {
+  constexpr int kSides = 7;            // candidates each side of the way, kStep apart
+  constexpr double kStep = 0.3927;     // rad (22.5 degrees)
+  constexpr double kProbe = 0.1;       // m between the points checked along a candidate
+  const double R = config_.planning_radius();
+  // How far a section from rest gets within the horizon, besides the robot's own size.
+  const double length = R + std::min(1.0, 0.5 * in.limits.a_max * timing_.horizon * timing_.horizon);
+  const double base = (way - at).norm() > kEps ? std::atan2(way.y() - at.y(), way.x() - at.x()) : from_.pose.theta;
+  // The room a point leaves from everything near: the least of the distance to spare from each
+  // thing, a thing already nearer than its clearance counting from where it is now.
+  const auto room_at = [&](const Eigen::Vector2d& q) {
+    double room = std::numeric_limits<double>::infinity();
+    const auto consider = [&](double distance, double clearance, double now) {
+      room = std::min(room, distance - std::min(clearance, now - 0.01));
+    };
+    for (const behaviours::Obstacle& o : in.obstacles)
+      consider(behaviours::signed_distance(q, o), R + config_.flatness.safety_margin, behaviours::signed_distance(at, o));
+    if (config_.bounds) {
+      const auto& [lo, hi] = *config_.bounds;
+      const double wall = std::min({q.x() - lo.x(), hi.x() - q.x(), q.y() - lo.y(), hi.y() - q.y()});
+      const double now = std::min({at.x() - lo.x(), hi.x() - at.x(), at.y() - lo.y(), hi.y() - at.y()});
+      consider(wall, R + config_.flatness.safety_margin, now);
+    }
+    for (const NeighbourSection& n : in.neighbours) {
+      const Eigen::Vector2d zj = behaviours::flat_at(n.section, next_start_).z;
+      consider((q - zj).norm(), R + n.radius + config_.flatness.neighbour_margin, (at - zj).norm());
+    }
+    return room;
+  };
+  std::vector<std::pair<double, double>> clear;  // heading, and the room along it
+  double best = base, most = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 2 * kSides + 1; ++k) {
+    // 0, right, left, right twice as far, ... and last straight back.
+    const double turn = k == 2 * kSides + 1 ? std::numbers::pi : (k + 1) / 2 * kStep * (k % 2 == 1 ? -1.0 : 1.0);
+    const double heading = behaviours::wrap_angle(base + turn);
+    // Not the heading it failed from.
+    if (std::abs(behaviours::wrap_angle(heading - from_.pose.theta)) < 0.5 * kStep) continue;
+    const Eigen::Vector2d dir(std::cos(heading), std::sin(heading));
+    double room = std::numeric_limits<double>::infinity();
+    for (double d = kProbe; d <= length + 1e-9; d += kProbe) room = std::min(room, room_at(at + d * dir));
+    if (room >= 0.0) clear.emplace_back(heading, room);
+    if (room > most) {
+      most = room;
+      best = heading;
+    }
+  }
+  if (clear.empty()) return best;
+  return clear[static_cast<std::size_t>(std::max(0, nth - 1)) % clear.size()].first;
 }
 
 bool FlatnessNavigator::final_toward(const Eigen::Vector2d& goal) const {

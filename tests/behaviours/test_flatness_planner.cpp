@@ -129,6 +129,43 @@ TEST(FlatnessPlanner, FreeSpaceFromRestSetsOffAlongItsHeading) {
   EXPECT_GT(early.dot(Vector2d(std::cos(0.4), std::sin(0.4))), 0.0);
 }
 
+// From rest among the obstacles of a generated clutter scenario (clutter-205, a robot of radius
+// 0.36 m, v_max 0.95 m/s): the straight guesses used to aim 0.7 of the way to the aim, 2 m in
+// the 2 s, which from rest at a_max 0.5 m/s^2 (1 m at most) broke the acceleration rows by
+// far, and no start converged (the robot stood there failing every period). Bounded by what
+// the acceleration allows, the first guess leads to a section.
+TEST(FlatnessPlanner, FromRestAmongObstaclesTheGuessesKeepWithinTheAccelerationLimit) {
+  const FlatnessPlanner planner{FlatnessPlannerParams{}};
+  PlanningProblem p = base_problem();
+  p.start = 40.5;
+  p.radius = 0.36;
+  p.limits = {0.95, 1.0, 0.5, 3.0};
+  p.from = {{3.0683555808130265, -0.3849111214139895, 0.060676907919378076}, {0.0, 1.0}};
+  p.goal = Vector2d(4.8495, 2.1271);
+  p.aim = Vector2d(4.352777830138212, 1.7887195406498952);
+  const std::vector<Obstacle> obs{
+      Polygon{{{1.265, -2.489}, {0.162, -2.393}, {0.019, -4.032}, {1.122, -4.128}}},
+      Polygon{{{2.257, 1.416}, {1.982, 1.932}, {1.273, 2.18}, {0.577, 1.546}, {0.999, 0.977}, {1.677, 0.628}}},
+      Polygon{{{4.28, -0.56}, {4.952, 0.018}, {4.572, 0.817}, {3.587, 0.522}, {3.562, -0.243}}},
+      Polygon{{{1.608, 0.375}, {1.541, 1.692}, {0.879, 1.659}, {0.946, 0.341}}},
+      Circle{{1.1396, 1.1838}, 0.3808},
+      Circle{{3.9315, -3.994}, 0.8978}};
+  p.obstacles = obs;
+  p.bounds = std::make_pair(Vector2d(-6.9, -6.9), Vector2d(6.9, 6.9));
+  const PlanOutcome out = planner.plan(p);
+  ASSERT_TRUE(out.solved) << out.failure;
+  const Dense d = dense(out.section, p.from.pose.theta);
+  ASSERT_TRUE(d.finite);
+  // Speed and acceleration within the limits, clear of every obstacle. (From rest the heading
+  // is the flat output's z'' or beyond, whose turn rate is not defined while it stands: the
+  // section may wait, then set off another way, which a unicycle does by turning in place.)
+  EXPECT_LE(d.v, p.limits.v_max * (1 + 1e-3));
+  EXPECT_LE(d.dv, p.limits.a_max * (1 + 1e-2));
+  EXPECT_LT((d.f.front().z - Vector2d(p.from.pose.x, p.from.pose.y)).norm(), 1e-12);
+  for (const FlatOutput& f : d.f)
+    for (const Obstacle& o : obs) ASSERT_GE(signed_distance(f.z, o), p.radius);
+}
+
 // A robot at 0.3 m/s heading for a circle, a square just beyond it, aiming along the guide's
 // way around them (as the robot does with aim_around_obstacles).
 struct ObstacleCase {

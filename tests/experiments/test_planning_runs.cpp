@@ -106,5 +106,29 @@ TEST(PlanningRuns, TheSeedsTriangleLeaderPlansItsWayAmongTheObstacles) {
   EXPECT_GT(o.metric("min_clearance_m"), 0.05);
 }
 
+// Two robots at rest face to face, 0.45 m apart centre to centre (inside the separation), each
+// goal behind the other: a known limit until 0.10.0 (both stood braking for good, 232 failed
+// plans). Now each turns to a way out on its right when no section is found, and they pass.
+// The planner alone (no cooperation).
+TEST(PlanningRuns, TwoRobotsAtRestFaceToFaceGetPastEachOther) {
+  const Scenario sc = load_scenario_text(R"(robocoop: 1
+name: face-to-face
+duration: 60
+families:
+  Robot: { limits: { v_max: 0.6, w_max: 1.5 } }
+agents:
+  - { id: A, family: Robot, pose: [0, 0, 0], goal: [4, 0] }
+  - { id: B, family: Robot, pose: [0.45, 0, 3.14159], goal: [-3.55, 0] }
+ioda: { interactions: )" ROBOCOOP_SOURCE_DIR R"(/experiments/ioda/robots.interactions,
+        matrix: )" ROBOCOOP_SOURCE_DIR R"(/experiments/ioda/no-cooperation.matrix }
+)",
+                                         "face-to-face.yaml");
+  const Outcome o = run_support::run_recorded(sc);
+  EXPECT_EQ(o.metric("goals_reached"), 2.0);
+  EXPECT_EQ(o.metric("collisions_robot"), 0.0);
+  EXPECT_LE(o.metric("makespan_s"), 30.0);
+  EXPECT_LE(o.metric("planner_failures"), 20.0);
+}
+
 }  // namespace
 }  // namespace robocoop::experiments

@@ -68,10 +68,12 @@ PlanOutcome FlatnessPlanner::plan(const PlanningProblem& problem, const Section*
   SectionProgram program(problem, params_, basis_, sampled_, at_start_, final);
   // SLSQP is local: from the warm start, then straight at the aim, then detours to the right
   // and to the left (right first, so that robots meeting head-on pass each other the same way),
-  // until one converges to a feasible section. A section at rest is no warm start: everything
-  // is degenerate there (no speed, no heading).
+  // until one converges to a feasible section. Only a spline is a warm start: a section at rest
+  // is degenerate (no speed, no heading), and a braking one stops early, its guess standing
+  // still for most of the horizon (where the rate rows are at their worst: the intuitive steps
+  // after a fallback failed from it in clutter).
   static constexpr double kTurns[] = {0.0, -0.6, 0.6, -1.2, 1.2};
-  const bool has_warm = warm && (warm->kind == Section::Kind::spline || (warm->kind == Section::Kind::braking && warm->v0 > 0.0));
+  const bool has_warm = warm && warm->kind == Section::Kind::spline;
   PlanOutcome best;
   bool have = false;
   int evaluations = 0;

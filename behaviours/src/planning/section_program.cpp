@@ -410,9 +410,17 @@ std::vector<double> SectionProgram::initial(const Section* warm, double turn) co
           integrate_unicycle(arc.from, {share * length, share * length * arc.curvature}, 1.0);
       guess = {on.x, on.y};
     } else {
-      // Along a straight line from P1 toward the aim, at a moderate speed.
+      // Along a straight line from P1 toward the aim, at a moderate speed: no further than the
+      // start's speed and the acceleration limit can take it in the horizon (from rest, a guess
+      // at cruising speed breaks the acceleration rows by far, and SLSQP may not recover).
       const double share = std::clamp((xi - xi1) / (1.0 - xi1), 0.0, 1.0);
-      const Vector2d far = final_ ? end : Vector2d(p1 + 0.7 * (end - p1));
+      const double v0 = std::max(0.0, problem_.from.twist.v), V = problem_.limits.v_max;
+      const double t_full = std::max(0.0, (V - v0) / problem_.limits.a_max);
+      const double reachable = t_full >= T ? v0 * T + 0.5 * problem_.limits.a_max * T * T
+                                           : V * T - 0.5 * (V - v0) * t_full;
+      const Vector2d way = end - p1;
+      const double length = std::min(0.7 * way.norm(), 0.9 * reachable);
+      const Vector2d far = final_ ? end : Vector2d(p1 + (way.norm() > 1e-9 ? Vector2d(length * way.normalized()) : Vector2d::Zero()));
       guess = p1 + share * (far - p1);
     }
     x[static_cast<std::size_t>(pt.var)] = guess.x();

@@ -82,6 +82,11 @@ class FlatnessNavigator {
   // does not draw away: the direction across the line between them, on the way's side.
   std::optional<Eigen::Vector2d> across(const Inputs& in, const Eigen::Vector2d& at,
                                         const Eigen::Vector2d& way) const;
+  // At rest where no section was found: the heading of a way out whose first stretch keeps
+  // clear of the obstacles, the walls and the neighbours (no closer to any than it is now), the
+  // `nth` of them by how far they turn from `way`, to the right first (every robot breaks a
+  // symmetric jam the same way). Without one, the heading that keeps the most room.
+  double free_heading(const Inputs& in, const Eigen::Vector2d& at, const Eigen::Vector2d& way, int nth) const;
   // At `at`, within the clearance of an obstacle and facing it: the direction to turn to.
   std::optional<Eigen::Vector2d> way_out(const Inputs& in, const Eigen::Vector2d& at,
                                          const Eigen::Vector2d& way) const;
@@ -106,6 +111,10 @@ class FlatnessNavigator {
   behaviours::Section next_;
   std::vector<behaviours::PlannedNeighbour> conflicts_;
   std::optional<Eigen::Vector2d> aim_;  // of the section being prepared
+  // Steps at rest in a row that found no section (a jam, a tight spot): each turns the robot to
+  // another way out before it plans again (free_heading), instead of braking where it is for good.
+  int stuck_ = 0;
+  bool recover_ = false;  // the planned step failed at rest: turn to a way out next period
 };
 
 }  // namespace robocoop::agents
