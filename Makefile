@@ -1,6 +1,6 @@
 # Thin wrapper over CMake presets; the real build description is CMakeLists.txt.
 JOBS ?= 2
-.PHONY: all bootstrap build demo test bench asan clean
+.PHONY: all bootstrap build demo test suite bench asan clean
 
 all: build
 
@@ -19,6 +19,14 @@ demo: build
 
 test: build
 	ctest --test-dir build --output-on-failure -j $(JOBS)
+
+# The generated benchmark suite (docs/suite.md): 300 scenarios nobody tuned, default settings,
+# into out/suite/results.sqlite (the scenario files beside it), then its report per family.
+suite: build
+	@mkdir -p out/suite
+	rm -f out/suite/results.sqlite out/suite/results.sqlite-wal out/suite/results.sqlite-shm
+	build/robocoop batch experiments/plans/suite.yaml --db out/suite/results.sqlite -j $(JOBS)
+	build/robocoop report out/suite/results.sqlite
 
 bench: build
 	build/bench/robocoop_bench_stepping

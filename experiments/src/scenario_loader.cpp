@@ -449,7 +449,8 @@ environment::connectors::ConnectorConfig read_connector(MapReader r,
 }
 
 FamilySpec read_family(MapReader r, const std::string& name, const Timing& timing,
-                       const environment::WorldSpec& world, bool map_known) {
+                       const environment::WorldSpec& world, bool map_known,
+                       std::vector<Diagnostic>& warnings) {
   FamilySpec f;
   f.name = name;
   f.where = r.where();
@@ -489,8 +490,26 @@ FamilySpec read_family(MapReader r, const std::string& name, const Timing& timin
     MapReader m = r.map("wheels");
     c.wheels.base = m.number("base", c.wheels.base, positive(), "distance between the wheels, m");
     c.wheels.radius = m.number("radius", c.wheels.radius, positive(), "wheel radius, m");
-    c.wheels.max_speed =
-        m.number("max_speed", c.wheels.max_speed, positive(), "wheel speed limit, rad/s");
+    // Without a given top speed the wheels can do what the limits say: v_max straight on and
+    // w_max on the spot (at least the 12 rad/s of earlier versions). Before 0.10.0 it was 12
+    // whatever the limits: 0.6 m/s with the default wheels, whatever v_max said.
+    const double needed = std::max(c.limits.v_max, 0.5 * c.limits.w_max * c.wheels.base) / c.wheels.radius;
+    const bool speed_given = m.source("max_speed") != SettingSource::default_value;
+    c.wheels.max_speed = m.number("max_speed", std::max(c.wheels.max_speed, needed), positive(),
+                                  "wheel speed limit, rad/s (default: what limits.v_max and w_max "
+                                  "need, at least 12)");
+    if (speed_given) {
+      const double reach = c.wheels.max_speed * c.wheels.radius;
+      if (c.limits.v_max > reach * (1.0 + 1e-9))
+        warnings.push_back({m.where("max_speed"),
+                            "the wheels reach " + config::format_number(reach) + " m/s, below limits.v_max (" +
+                                config::format_number(c.limits.v_max) + " m/s): the robot will not go that fast"});
+      if (0.5 * c.limits.w_max * c.wheels.base > reach * (1.0 + 1e-9))
+        warnings.push_back({m.where("max_speed"),
+                            "the wheels turn the robot on the spot at " +
+                                config::format_number(2.0 * reach / c.wheels.base) + " rad/s at most, below limits.w_max (" +
+                                config::format_number(c.limits.w_max) + " rad/s)"});
+    }
     c.wheel_loop.motor_time_constant =
         m.number("motor_time_constant", c.wheel_loop.motor_time_constant, positive(),
                  "first-order time constant of each wheel's motor, s (docs/tracking.md)");
@@ -1232,7 +1251,7 @@ Scenario load_root(const std::string& file, const Node& root, config::Overrides&
       for (auto it = families.yaml.begin(); it != families.yaml.end(); ++it) {
         const std::string name = it->first.Scalar();
         sc.families.push_back(
-            read_family(fr.map(name, "<family>"), name, sc.timing, sc.world, sc.map_known));
+            read_family(fr.map(name, "<family>"), name, sc.timing, sc.world, sc.map_known, sc.warnings));
       }
     }
   }

@@ -57,7 +57,10 @@ struct Accumulator {
     row.planner_failures += get("planner_failures").value_or(0.0);
     if (const auto p99 = get("planner_ms_p99"))
       row.planner_p99_max_ms = std::max(row.planner_p99_max_ms.value_or(0.0), *p99);
-    row.safety_interventions += get("safety_interventions").value_or(0.0);
+    if (const auto s = get("safety_interventions")) {
+      row.safety_interventions += *s;
+      ++row.filtered_runs;
+    }
   }
   FamilyRow finish() {
     if (!ratios.empty()) {
@@ -163,7 +166,7 @@ std::string suite_table(const std::vector<SuiteTable>& tables) {
               ? number(100.0 * f.planner_failures / f.planner_solves, "%.2f") + " %"
               : "-";
       const std::string interventions =
-          f.runs > 0 ? number(f.safety_interventions / static_cast<double>(f.runs), "%.1f") : "-";
+          f.filtered_runs > 0 ? number(f.safety_interventions / static_cast<double>(f.filtered_runs), "%.1f") : "-";
       std::snprintf(line, sizeof line, "  %-10s %5zu %9s %9s %9s %7s %7s %16s %9s %12s\n",
                     f.family.c_str(), f.runs, share(f.robot_collision_runs, f.runs).c_str(),
                     share(f.obstacle_collision_runs, f.runs).c_str(),

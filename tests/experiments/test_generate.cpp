@@ -256,35 +256,38 @@ TEST_F(SuitePlan, ItsMistakesAreLocatedInThePlan) {
 }
 
 TEST_F(SuitePlan, ABatchWritesItsScenariosBesideTheDatabaseAndTheReportSumsThemUpByFamily) {
-  const BatchPlan p =
-      load_batch_plan(plan("generate:\n  - { family: pass, count: 2, seed: 3 }\n"
-                           "  - { family: landmark, count: 1, seed: 9 }\n"
-                           "sweep: { duration: [6] }\n"
-                           "record: { every: 1.0, poses: false }\n"));
+  const BatchPlan p = load_batch_plan(plan("generate:\n  - { family: pass, count: 2, seed: 3 }\n"
+                                           "  - { family: landmark, count: 1, seed: 9 }\n"
+                                           "sweep: { duration: [6], families.Robot.safety.method: [barrier, none] }\n"
+                                           "record: { every: 1.0, poses: false }\n"));
   const std::string db = (dir_ / "out" / "suite.sqlite").string();
   BatchOptions options;
   options.jobs = 2;
   const BatchOutcome o = run_batch(p, db, options);
-  EXPECT_EQ(o.done, 3u);
+  EXPECT_EQ(o.done, 6u);
   // runs.scenario names the file written, which is the generated text.
   const auto scenarios = test_support::sqlite_rows(db, "SELECT scenario FROM runs ORDER BY id");
-  ASSERT_EQ(scenarios.size(), 3u);
+  ASSERT_EQ(scenarios.size(), 6u);
   EXPECT_EQ(fs::path(scenarios[0]), dir_ / "out" / "scenarios" / "pass-3.yaml");
-  std::ifstream in(scenarios[2]);
+  std::ifstream in(scenarios[4]);
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_EQ(text.str(), generate_scenario("landmark", 9).yaml);
+  // One table per sweep point (the scenario aside), a row per family and the total.
   const std::vector<SuiteTable> t = summarise_suite(db);
-  ASSERT_EQ(t.size(), 1u);
+  ASSERT_EQ(t.size(), 2u);
   ASSERT_EQ(t[0].families.size(), 3u);
   EXPECT_EQ(t[0].families[0].family, "pass");
   EXPECT_EQ(t[0].families[0].runs, 2u);
   EXPECT_EQ(t[0].families[1].family, "landmark");
   EXPECT_EQ(t[0].families[2].family, "all");
   EXPECT_EQ(t[0].families[2].runs, 3u);
+  EXPECT_EQ(t[0].families[2].filtered_runs, 3u);
+  EXPECT_EQ(t[1].families[2].filtered_runs, 0u);  // safety: none has no interventions metric
   const std::string table = suite_table(t);
   EXPECT_NE(table.find("pass"), std::string::npos) << table;
   EXPECT_NE(table.find("makespan / LB"), std::string::npos) << table;
+  EXPECT_NE(table.find(R"("families.Robot.safety.method":"none")"), std::string::npos) << table;
 }
 
 // What a run's table shows: a mean keeps the fraction it has, a single value is as it is.

@@ -177,12 +177,41 @@ TEST(ScenarioLoading, DefaultsWhereTheFileSaysNothing) {
   EXPECT_DOUBLE_EQ(f.robot.goal_tolerance, 0.1);
   EXPECT_EQ(f.sensors.range.beams, 24);
   EXPECT_EQ(f.scan_steps, 10u);  // 10 Hz scans at 0.02 s control steps of 2 physics steps
+  EXPECT_EQ(f.robot.safety.method, agents::SafetyMethod::barrier);
+  EXPECT_DOUBLE_EQ(f.robot.safety.barrier.gain, 4.0);
+  EXPECT_DOUBLE_EQ(f.robot.safety.memory, 2.0);
+  EXPECT_DOUBLE_EQ(f.robot.wheels.max_speed, 12.0);  // enough for the default limits
 
   ASSERT_EQ(sc.agents.size(), 1u);
   EXPECT_EQ(sc.agents[0].id, "R1");
   EXPECT_FALSE(sc.agents[0].leader.has_value());
   EXPECT_TRUE(sc.agents[0].offset.isZero());
   EXPECT_TRUE(sc.agents[0].group.empty());
+}
+
+// The wheels' top speed, when not given, lets the robot reach its own limits: v_max straight
+// on, w_max on the spot (before 0.10.0 it was 12 rad/s whatever the limits: 0.6 m/s with the
+// default wheels). Given wheels that cannot reach the limits load, with a warning where they
+// are given.
+TEST(ScenarioLoading, TheWheelsLetTheRobotReachItsLimits) {
+  std::string text = kMinimal;
+  text.replace(text.find("Robot: {}"), 9, "Robot: { limits: { v_max: 1.0, w_max: 3.0 } }");
+  const FamilySpec fast = load_text(text).families[0];
+  EXPECT_DOUBLE_EQ(fast.robot.wheels.max_speed, 20.0);  // 1.0 m/s on wheels of 0.05 m
+  text = kMinimal;
+  text.replace(text.find("Robot: {}"), 9, "Robot: { limits: { v_max: 0.3, w_max: 6.0 } }");
+  EXPECT_DOUBLE_EQ(load_text(text).families[0].robot.wheels.max_speed, 18.0);  // 6 x 0.15 / 0.05
+  text = kMinimal;
+  text.replace(text.find("Robot: {}"), 9,
+               "Robot: { limits: { v_max: 1.0, w_max: 6.0 },\n           wheels: { max_speed: 12 } }");
+  const Scenario capped = load_text(text);
+  EXPECT_DOUBLE_EQ(capped.families[0].robot.wheels.max_speed, 12.0);
+  ASSERT_EQ(capped.warnings.size(), 2u);
+  EXPECT_EQ(capped.warnings[0].where.line, 5);
+  EXPECT_NE(capped.warnings[0].message.find("0.6 m/s, below limits.v_max (1 m/s)"), std::string::npos)
+      << capped.warnings[0].message;
+  EXPECT_NE(capped.warnings[1].message.find("4 rad/s at most, below limits.w_max (6 rad/s)"), std::string::npos)
+      << capped.warnings[1].message;
 }
 
 TEST(ScenarioLoading, MethodsDefaultToGroundTruthFlatnessSlidingMode) {

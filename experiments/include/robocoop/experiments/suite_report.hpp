@@ -21,7 +21,8 @@ struct FamilyRow {
   // The largest of the runs' planner_ms_p99: a bound on the p99 over all their solves (each run
   // has at most 1 % of its solves above its own p99).
   std::optional<double> planner_p99_max_ms;
-  double safety_interventions = 0.0;  // summed over the runs
+  double safety_interventions = 0.0;  // summed over the runs that have the metric
+  std::size_t filtered_runs = 0;      // runs with a safety filter (that have the metric)
 };
 
 struct SuiteTable {
