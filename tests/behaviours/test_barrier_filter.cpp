@@ -27,9 +27,11 @@ struct Body {
   std::optional<Vector2d> aim;
   double speed = 0.0;
   bool filtered = true;
+  std::optional<Twist> wants;  // a fixed command instead of the aim
 };
 
 Twist nominal(const Body& b) {
+  if (b.wants) return *b.wants;
   if (!b.aim) return {};
   const double heading = std::atan2(b.aim->y() - b.pose.y, b.aim->x() - b.pose.x);
   return {b.speed,
@@ -197,6 +199,27 @@ TEST(BarrierFilter, ARobotAimedAtAPolygonCornerStopsShortOfIt) {
   c.bodies = {moving(0, 0, 0, {10, 0}, lim, 0.3)};
   c.run(15.0);
   EXPECT_GT(c.min_clearance, 0.0);
+}
+
+// A robot backing and turning toward an obstacle behind it, as a tracker chasing a reference
+// behind does (a generated crossing, where it hit the obstacle in 0.10.0's first filter, which
+// saw neither that turning swings the way it backs toward the obstacle nor how much of a turn
+// moves the look-ahead point): it stops short.
+TEST(BarrierFilter, ARobotBackingAndTurningTowardAnObstacleStopsShort) {
+  const MotionLimits lim{0.55, 0.9, 0.5, 3.0};
+  for (const double turn : {-0.9, 0.0, 0.9}) {
+    World w;
+    w.obstacles = {Polygon{{{2.435, -2.145}, {1.789, -0.469}, {0.783, -1.678}}}};
+    Body b;
+    b.pose = {0.6, -1.35, -2.35};
+    b.limits = lim;
+    b.radius = 0.22;
+    b.wants = Twist{-0.55, turn};
+    b.command = {-0.3, turn};
+    w.bodies = {b};
+    w.run(6.0);
+    EXPECT_GT(w.min_clearance, 0.0) << "turning at " << turn;
+  }
 }
 
 // A neighbour that does not run the filter (it holds its course, or is stopped): the robot

@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
+#include <optional>
 
 #include "robocoop/behaviours/safety/halfplane_qp.hpp"
 
@@ -37,6 +39,14 @@ class Rows {
     drift_ = velocity_ * q.latency;
     a_ = std::max(0.0, q.braking) * p.limits.a_max;
     a_max_ = std::max(a_, p.limits.a_max);
+    dw_ = std::max(1e-6, p.limits.dw_max);
+    // What one period can reach, for how far the robot may turn while it brakes.
+    const double dt = std::max(0.0, p.control_dt);
+    dt_ = dt;
+    v0_ = p.previous.v;
+    w0_ = p.previous.w;
+    speed_reach_ = std::min(p.limits.v_max, std::abs(p.previous.v) + p.limits.a_max * dt);
+    w_reach_ = std::min(p.limits.w_max, std::abs(p.previous.w) + p.limits.dw_max * dt);
     point_speed_ = p.limits.v_max + q.lookahead * p.limits.w_max;
     own_ = p.radius + q.lookahead + q.margin + p.position_error;
   }
@@ -45,9 +55,13 @@ class Rows {
   // can have cannot bind and is left out; when the rows are many, those with the least to
   // spare are kept.
   void add(const Eigen::Vector2d& g, double c, double spare, const char* kind, int id) {
-    if (c <= -point_speed_) return;
-    const Row row{
-        {Eigen::Vector2d(g.dot(heading_), q_.lookahead * g.dot(normal_)), c}, spare, kind, id};
+    // g . p' = u1 g . h + u2 g . h_perp, with u = (v, l w).
+    add_row({Eigen::Vector2d(g.dot(heading_), g.dot(normal_)), c}, spare, kind, id);
+  }
+  // A row already in the robot's frame, a . u >= b, |a| <= 1.
+  void add_row(const HalfPlane& h, double spare, const char* kind, int id) {
+    if (h.b <= -point_speed_) return;
+    const Row row{h, spare, kind, id};
     if (count_ < kMaxRows) {
       rows_[count_++] = row;
       return;
@@ -57,38 +71,82 @@ class Rows {
     if (row.spare < loosest->spare) *loosest = row;
   }
 
+  // A body that brakes: its heading, its speed along it (signed) and its turn rate.
+  struct Mover {
+    Eigen::Vector2d heading = Eigen::Vector2d::UnitX();
+    double v = 0.0;
+    double w = 0.0;
+  };
+
   // A thing at distance `d` of the point along `g` (from the thing to the point), whose own
-  // part of the safe distance is `other` and whose nearest point moves at `moving` (up to
-  // `moving_error` faster toward this robot). `half`: it takes its half (a reciprocal
-  // neighbour), else it is all this robot's to avoid. Two rows, in s = d - D:
+  // part of the safe distance is `other`, whose nearest point moves at `moving` and which, if
+  // it is a body, brakes as `body` (up to `speed_error` faster than it said). `half`: it takes
+  // its half (a reciprocal neighbour), else it is all this robot's to avoid. Two rows, in the
+  // distance to spare s = d - D:
   //   distance  the pair's rate g . (u_i - u_j) >= -gamma s, shared as ORCA shares it: each
   //             takes half of the change from the rates they have now, g . u_i >= (-gamma s +
   //             g . (v_i + v_j)) / 2 (a robot behind one that draws away is not held as if it
   //             came head on);
-  //   braking   h = s - T(w_i) - T(w_j) >= 0, with w the speeds toward each other along g and
-  //             T(w) the way each makes toward the other while braking to rest: w^2 / 2a at
-  //             the deceleration a it is sure of (braking x a_max) when it approaches, -w^2 /
-  //             2 a_max when it draws away (at most braking that hard, it gives back at least
-  //             that much room). h stays what it is while both brake, so braking is always
-  //             left; each robot keeps its own T within half of the slack (all of it for an
-  //             obstacle, a wall, a neighbour gone silent), which bounds its speed toward the
-  //             other: w_i <= T^-1(budget).
+  //   braking   h = s - T_i - T_j >= 0, T the way each body makes toward the other while it
+  //             brakes to rest along its path (braking_way()). h stays what it is while both
+  //             brake, so braking is always left. Each robot keeps its own T within half of
+  //             the slack, T_i <= (s + T_i now - T_j now) / 2 (all of it, s - T_j, for an
+  //             obstacle, a wall, a neighbour gone silent): a bound on its speed forward and
+  //             backward, v <= sqrt(2 a T / c), c the cosine in braking_way().
   void thing(const Eigen::Vector2d& g, double d, double other, const Eigen::Vector2d& moving,
-             double moving_error, bool half, const char* kind, int id) {
+             const std::optional<Mover>& body, double speed_error, bool half, const char* kind,
+             int id) {
     const double spare = d + g.dot(drift_) - own_ - other;
-    add(g, half ? 0.5 * (-q_.gain * spare + g.dot(velocity_ + moving)) : -q_.gain * spare, spare,
-        kind, id);
+    add(g,
+        half ? 0.5 * (-q_.gain * spare + g.dot(velocity_ + moving)) : -q_.gain * spare,
+        spare, kind, id);
     if (a_ <= 0.0) return;
-    const double mine = travel(-g.dot(velocity_));
-    const double theirs = travel(g.dot(moving) + std::max(0.0, moving_error));
+    // As the other side reckons it from this robot's report (its turn rate as it is now).
+    const double mine = braking_way(heading_, v0_, w0_, -g);
+    double theirs = 0.0;
+    if (body) {
+      const double v = body->v + std::copysign(std::max(0.0, speed_error), body->v);
+      theirs = braking_way(body->heading, v, body->w, g);
+    }
     const double budget = half ? 0.5 * (spare + mine - theirs) : spare - theirs;
-    add(g, -speed_for(budget), spare, kind, id);
+    // Forward, then backward: the speed that keeps the way within the budget.
+    for (const double side : {1.0, -1.0}) {
+      // Within one period the turn rate may be anywhere in [w - dw dt, w + dw dt]: the side
+      // that turns it toward the thing counts, unless the rate cannot change sign.
+      const bool either = std::abs(w0_) <= dw_ * dt_;
+      const double w = either ? w_reach_ : std::copysign(w_reach_, w0_);
+      const double c = approach_cosine(side * heading_, speed_reach_, w, -g, either);
+      if (c <= 0.0) continue;  // that way it draws away, however it turns meanwhile
+      const double bound = budget > 0.0 ? std::sqrt(2.0 * a_ * budget / c) : 0.0;
+      // side * u1 <= bound, as a row: -side u1 >= -bound.
+      add_row({Eigen::Vector2d(-side, 0.0), -bound}, spare, kind, id);
+    }
   }
 
-  // T(w) above, and its inverse.
-  double travel(double w) const { return w > 0.0 ? w * w / (2.0 * a_) : -w * w / (2.0 * a_max_); }
-  double speed_for(double t) const {
-    return t >= 0.0 ? std::sqrt(2.0 * a_ * t) : -std::sqrt(-2.0 * a_max_ * t);
+  // How much of its braking path a body moving along `dir` at up to `speed`, turning at `w`
+  // (signed, counter-clockwise) and bringing that down at dw_max as it brakes (or, `either`,
+  // at up to |w| either way), makes toward `toward`: the cosine of the angle its path takes
+  // off `toward` once it has turned as far as it will before it stops (negative: away).
+  double approach_cosine(const Eigen::Vector2d& dir, double speed, double w, const Eigen::Vector2d& toward,
+                         bool either = false) const {
+    const double phi = std::acos(std::clamp(dir.dot(toward), -1.0, 1.0));
+    const double stop = speed / a_;
+    const double wa = std::abs(w);
+    const double turn = wa <= dw_ * stop ? wa * wa / (2.0 * dw_) : wa * stop - 0.5 * dw_ * stop * stop;
+    // Turning counter-clockwise brings `dir` toward `toward` when `toward` is on its left.
+    const bool closer = either || (w > 0.0) == (dir.x() * toward.y() - dir.y() * toward.x() > 0.0);
+    return std::cos(std::clamp(closer ? phi - turn : phi + turn, 0.0, std::numbers::pi));
+  }
+  // The way (signed: negative, the room given back) a body at speed v along `heading`, turning
+  // at w, makes toward `toward` while braking to rest: its path, v^2 / 2a long at the
+  // deceleration it is sure of, times approach_cosine(); drawing away, at least the room of its
+  // hardest braking.
+  double braking_way(const Eigen::Vector2d& heading, double v, double w, const Eigen::Vector2d& toward) const {
+    const double speed = std::abs(v);
+    if (speed < 1e-12) return 0.0;
+    const Eigen::Vector2d dir = v >= 0.0 ? heading : Eigen::Vector2d(-heading);
+    const double c = approach_cosine(dir, speed, w, toward);
+    return speed * speed / (2.0 * (c > 0.0 ? a_ : a_max_)) * c;
   }
 
   const Eigen::Vector2d& point() const { return point_; }
@@ -103,6 +161,10 @@ class Rows {
   Eigen::Vector2d drift_;
   double a_ = 0.0;      // the deceleration a robot is sure of, m/s^2
   double a_max_ = 0.0;  // the hardest it may brake
+  double dw_ = 1.0;     // how fast it brings its turn rate down, rad/s^2
+  double dt_ = 0.02;    // the control period
+  double v0_ = 0.0, w0_ = 0.0;  // its speed and turn rate now (the last command's)
+  double speed_reach_ = 0.0, w_reach_ = 0.0;  // the most |v| and |w| one period can reach
   double own_ = 0.0;
   double point_speed_ = 0.0;  // the fastest the point moves, m/s
   std::array<Row, kMaxRows> rows_;
@@ -141,13 +203,13 @@ void add_obstacle(Rows& rows, const Obstacle& o, double reach, int index) {
         const Eigen::Vector2d e = (b - a).normalized();
         g = Eigen::Vector2d(e.y(), -e.x());  // on the edge: either normal, kept consistent
       }
-      rows.thing(g, inside ? -d : d, 0.0, Eigen::Vector2d::Zero(), 0.0, false, "obstacle", index);
+      rows.thing(g, inside ? -d : d, 0.0, Eigen::Vector2d::Zero(), std::nullopt, 0.0, false, "obstacle", index);
     }
     return;
   }
   const Distance d = signed_distance_with_gradient(p, o);
   if (d.value > reach) return;
-  rows.thing(d.gradient, d.value, 0.0, Eigen::Vector2d::Zero(), 0.0, false, "obstacle", index);
+  rows.thing(d.gradient, d.value, 0.0, Eigen::Vector2d::Zero(), std::nullopt, 0.0, false, "obstacle", index);
 }
 
 }  // namespace
@@ -199,7 +261,10 @@ SafetyResult barrier_filter(const SafetyProblem& p, const BarrierParams& q) {
     const Eigen::Vector2d moving =
         n.velocity +
         q.lookahead * n.turn_rate * Eigen::Vector2d(-std::sin(n.heading), std::cos(n.heading));
-    rows.thing(g, d, part, moving, n.speed_uncertainty, n.reciprocal, "neighbour", n.id);
+    const Eigen::Vector2d heading(std::cos(n.heading), std::sin(n.heading));
+    const double speed = n.velocity.dot(heading);
+    rows.thing(g, d, part, moving, Rows::Mover{heading, speed, n.turn_rate}, n.speed_uncertainty,
+               n.reciprocal, "neighbour", n.id);
   }
   for (std::size_t k = 0; k < p.obstacles.size(); ++k)
     add_obstacle(rows, p.obstacles[k], reach, static_cast<int>(k));
@@ -211,7 +276,7 @@ SafetyResult barrier_filter(const SafetyProblem& p, const BarrierParams& q) {
          {Eigen::Vector2d(0, 1), at.y() - lo.y()},
          {Eigen::Vector2d(0, -1), hi.y() - at.y()}}};
     for (const auto& [g, d] : walls)
-      if (d <= reach) rows.thing(g, d, 0.0, Eigen::Vector2d::Zero(), 0.0, false, "walls", -1);
+      if (d <= reach) rows.thing(g, d, 0.0, Eigen::Vector2d::Zero(), std::nullopt, 0.0, false, "walls", -1);
   }
 
   const std::span<Row> barrier = rows.all();
