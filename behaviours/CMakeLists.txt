@@ -20,6 +20,7 @@ add_library(robocoop_behaviours
   src/perception/scan_obstacles.cpp
   src/communication/neighbour_table.cpp
   src/strategy/strategy_functions.cpp
+  src/strategy/way_points.cpp
   src/geometry/shapes.cpp
   src/safety/halfplane_qp.cpp
   src/safety/barrier_filter.cpp

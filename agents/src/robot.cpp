@@ -289,6 +289,8 @@ void Robot::perceive(const environment::Measurements& m) {
   if (config_.perception.map_known) obstacles_ = m.obstacles;
   last_ranges_.assign(m.scan.ranges.begin(), m.scan.ranges.end());
   range_max_ = m.scan.range_max;
+  scan_angle_min_ = m.scan.angle_min;
+  scan_angle_increment_ = m.scan.angle_increment;
   // Scan points in the world frame, placed with the pose estimate of the moment of the scan.
   const environment::RangeScan& scan = m.scan;
   const Pose2& p = telemetry_.estimate;
@@ -356,6 +358,9 @@ void Robot::decide(double now) {
   in.neighbours = neighbours_.all();
   in.ranges = last_ranges_;
   in.range_max = range_max_;
+  in.scan_angle_min = scan_angle_min_;
+  in.scan_angle_increment = scan_angle_increment_;
+  in.v_max = config_.limits.v_max;
   in.battery_level = battery_.level();
   in.battery_low = battery_.low();
   strategy_events_.clear();

@@ -16,12 +16,12 @@ namespace robocoop::experiments {
 namespace {
 
 // DESIGN.md §8's metric names, in its order: reports list them so.
-constexpr std::array<const char*, 23> kMetricOrder = {
+constexpr std::array<const char*, 24> kMetricOrder = {
     "makespan_s",          "makespan_lower_bound_s", "goals_reached",    "robots",           "collisions_robot",
     "collisions_obstacle", "min_separation_m", "min_clearance_m",  "comm_breaks",
     "path_length_m",       "energy_j",         "tracking_rmse_m",  "formation_rmse_m",
     "localisation_rmse_m", "planner_solves",   "planner_failures", "planner_ms_p50",
-    "planner_ms_p99",      "cooperations",     "safety_interventions", "sim_time_s",       "wall_s",
+    "planner_ms_p99",      "cooperations",     "deadlocks", "safety_interventions", "sim_time_s",       "wall_s",
     "realtime_factor"};
 
 std::size_t order_of(const std::string& name) {

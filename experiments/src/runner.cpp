@@ -130,6 +130,7 @@ class Simulation::Run {
       for (agents::AgentEvent& e : r.take_events()) {
         if (e.kind == "comm_break") ++comm_breaks_;
         if (e.kind == "cooperation_start") ++cooperations_;
+        if (e.kind == "deadlock_detected") ++deadlocks_;
 
         std::string detail = e.other >= 0 ? sc_.agents[static_cast<std::size_t>(e.other)].id : "";
         if (!e.detail.empty()) detail += (detail.empty() ? "" : ": ") + e.detail;
@@ -286,6 +287,7 @@ class Simulation::Run {
       }
     }
     if (sc_.strategy) add("cooperations", static_cast<double>(cooperations_));
+    if (sc_.strategy && with_goal_ > 0) add("deadlocks", static_cast<double>(deadlocks_));
     // The Safety block's changes to the trackers' commands, over every robot that runs one.
     std::uint64_t interventions = 0;
     bool filtered = false;
@@ -330,6 +332,7 @@ class Simulation::Run {
   std::vector<DecisionRow> decisions_;
   std::size_t decision_count_ = 0;
   std::uint64_t cooperations_ = 0;
+  std::uint64_t deadlocks_ = 0;
 
   std::size_t event_count_ = 0;
 };

@@ -723,6 +723,11 @@ FamilySpec read_family(MapReader r, const std::string& name, const Timing& timin
                                      "an intermediate objective is given up after this, s");
     s.waypoint_tolerance = m.number("waypoint_tolerance", s.waypoint_tolerance, positive(),
                                     "an intermediate objective is reached within this, m");
+    s.stall_window = m.number("stall_window", s.stall_window, positive(),
+                              "stalled: no nearer to the goal by stall_speed v_max stall_window "
+                              "within this long, s");
+    s.stall_speed = m.number("stall_speed", s.stall_speed, config::between(0.0, 1.0),
+                             "stalled: below this share of v_max on average toward the goal");
     m.finish();
   }
   f.connector = read_connector(r.map("connector"), {});

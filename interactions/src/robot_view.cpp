@@ -11,8 +11,11 @@ void RobotView::reset(const agents::StrategyInput& in, agents::StrategyState& st
   params_ = &params;
   events_ = &events;
   others_.clear();
-  for (const behaviours::NeighbourState& n : in.neighbours)
-    others_.push_back({n.id, {n.pose.x, n.pose.y}, n.satisfaction, n.fulfilment, n.leader});
+  around_.clear();
+  for (const behaviours::NeighbourState& n : in.neighbours) {
+    others_.push_back({n.id, {n.pose.x, n.pose.y}, n.satisfaction, n.fulfilment, n.leader, n.radius});
+    around_.push_back({{n.pose.x, n.pose.y}, n.radius});
+  }
 }
 
 void RobotView::perceive(engine::AgentId source, std::vector<engine::Neighbour>& out) {
@@ -35,6 +38,18 @@ double RobotView::satisfaction(engine::AgentId id) const {
 
 double RobotView::fulfilment(engine::AgentId id) const {
   return is_self(id) ? state_->fulfilment : other(id).fulfilment;
+}
+
+behaviours::Surroundings RobotView::surroundings() const {
+  behaviours::Surroundings s;
+  s.pose = in_->estimate;
+  s.radius = in_->radius;
+  s.ranges = in_->ranges;
+  s.angle_min = in_->scan_angle_min;
+  s.angle_increment = in_->scan_angle_increment;
+  s.range_max = in_->range_max;
+  s.neighbours = around_;
+  return s;
 }
 
 double RobotView::own_fulfilment_at(const Eigen::Vector2d& at) const {

@@ -580,6 +580,12 @@ agents:
       "Leader FollowLeader 30 Follower inf BEST:leadership [best leadership]",
       "Follower FollowLeader 30 Leader inf BEST:leadership [best leadership]",
       "Follower FollowLeader 30 Follower inf BEST:leadership [best leadership]",
+      "Leader Sidestep 25 nobody RANDOM [random]",
+      "Follower Sidestep 25 nobody RANDOM [random]",
+      "Leader GiveWay 24 Leader 3 BEST:closeness [best closeness]",
+      "Leader GiveWay 24 Follower 3 BEST:closeness [best closeness]",
+      "Follower GiveWay 24 Leader 3 BEST:closeness [best closeness]",
+      "Follower GiveWay 24 Follower 3 BEST:closeness [best closeness]",
       "Leader Cooperate 20 Leader 5 BEST:satisfaction [best satisfaction]",
       "Leader Cooperate 20 Follower 5 BEST:satisfaction [best satisfaction]",
       "Follower Cooperate 20 Leader 5 BEST:satisfaction [best satisfaction]",
@@ -595,7 +601,7 @@ agents:
     const auto f = sc.strategy->family_index(family);
     ASSERT_TRUE(f);
     const engine::Program::Row& row = sc.strategy->row(*f);
-    EXPECT_EQ(priorities(row), (std::vector<double>{50, 40, 35, 30, 20}));
+    EXPECT_EQ(priorities(row), (std::vector<double>{50, 40, 35, 30, 25, 24, 20}));
     EXPECT_TRUE(row.targeted);
     EXPECT_EQ(row.blocks[3].cells.size(), 2u);  // FollowLeader, on either family
     EXPECT_EQ(priorities(sc.strategy->update_row(*f)), (std::vector<double>{30, 20, 10}));
@@ -611,7 +617,7 @@ agents:
   - { id: R1, family: Robot, pose: [0, 0, 0], goal: [10, 0] }
 )");
   ASSERT_NE(sc.strategy, nullptr);
-  EXPECT_EQ(sc.strategy->specification().cells.size(), 5u);
+  EXPECT_EQ(sc.strategy->specification().cells.size(), 7u);
   EXPECT_EQ(sc.strategy->specification().updates.size(), 3u);
 }
 

@@ -1,9 +1,11 @@
 #pragma once
-// A robot's Strategy block running the shipped default strategy, fed by hand: the robot I and
-// its neighbours as it heard of them, for decision tests through the engine.
+// A robot's Strategy block running a shipped strategy (the default, or the seed's table read
+// literally, experiments/ioda/seed-table.*), fed by hand: the robot I and its neighbours as it
+// heard of them, for decision tests through the engine.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +28,12 @@ agents:
   - { id: K, family: Robot, pose: [-3, 3, 0], goal: [9, -9] }
 )";
 
+// The same with the seed's cooperation table as the shipped seed-table files have it.
+inline const std::string kTwoRobotsSeedTable =
+    std::string(kTwoRobots) + "ioda: { interactions: " ROBOCOOP_SOURCE_DIR
+                              "/experiments/ioda/seed-table.interactions, matrix: " ROBOCOOP_SOURCE_DIR
+                              "/experiments/ioda/seed-table.matrix }\n";
+
 struct Outcome {
   std::vector<agents::DecisionRecord> decisions;
   std::vector<agents::StrategyEvent> events;
@@ -45,7 +53,8 @@ struct Outcome {
 
 class StrategyFixture : public ::testing::Test {
  protected:
-  StrategyFixture() : sc_(experiments::load_scenario_text(kTwoRobots, "strategy-fixture.yaml")) {}
+  explicit StrategyFixture(const std::string& text = kTwoRobots)
+      : sc_(experiments::load_scenario_text(text, "strategy-fixture.yaml")) {}
 
   // Robot I at `at` (started at `start`, goal `goal`) with satisfaction `own_satisfaction`
   // (through its scan), hearing of `neighbours`.
@@ -71,8 +80,9 @@ class StrategyFixture : public ::testing::Test {
       z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
       return z ^ (z >> 31);
     });
-    // f_S = mean(min(r, R_c) / R_c): every beam at r gives f_S = r / R_c.
-    const std::vector<double> ranges(24, own_satisfaction * 0.5);
+    // f_S = mean(min(r, R_c) / R_c): every beam at r gives f_S = r / R_c (unless the test
+    // gives its own scan).
+    const std::vector<double> ranges = scan.empty() ? std::vector<double>(24, own_satisfaction * 0.5) : scan;
     agents::StrategyInput in;
     in.now = now;
     in.self = 0;
@@ -86,6 +96,11 @@ class StrategyFixture : public ::testing::Test {
     in.neighbours = neighbours;
     in.ranges = ranges;
     in.range_max = 3.0;
+    in.scan_angle_min = -M_PI;
+    in.scan_angle_increment = 2.0 * M_PI / static_cast<double>(ranges.size());
+    in.radius = 0.2;
+    in.goal_tolerance = 0.1;
+    in.v_max = 0.5;
     in.battery_low = battery_low;
     Outcome out;
     out.state = state;
@@ -101,6 +116,13 @@ class StrategyFixture : public ::testing::Test {
   std::optional<std::uint32_t> configured_leader;
   bool follow_nearest = false;
   bool battery_low = false;
+  // A scan of the test's own, beam k at -pi + 2 pi k / size in the robot's frame (heading 0).
+  std::vector<double> scan;
+};
+
+class SeedTableFixture : public StrategyFixture {
+ protected:
+  SeedTableFixture() : StrategyFixture(kTwoRobotsSeedTable) {}
 };
 
 }  // namespace robocoop::interactions::testing

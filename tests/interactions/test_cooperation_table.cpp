@@ -1,6 +1,6 @@
 // The seed's cooperation table (eq. 4), every cell and each threshold from just below to just
-// above, decided by the shipped default strategy through the IODA engine: robot I, its
-// neighbour J (agent 1), S = f_JS - f_IS, A = f_IA(I/J) - f_IA(I/I).
+// above, decided by the shipped seed-table strategy (the table read literally) through the IODA
+// engine: robot I, its neighbour J (agent 1), S = f_JS - f_IS, A = f_IA(I/J) - f_IA(I/I).
 #include <gtest/gtest.h>
 
 #include "robocoop/behaviours/strategy/cooperation.hpp"
@@ -17,7 +17,7 @@ struct Case {
   bool cooperate;
 };
 
-class CooperationTable : public StrategyFixture, public ::testing::WithParamInterface<Case> {};
+class CooperationTable : public SeedTableFixture, public ::testing::WithParamInterface<Case> {};
 
 TEST_P(CooperationTable, DecidedThroughTheEngine) {
   const Case& c = GetParam();

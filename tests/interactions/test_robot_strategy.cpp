@@ -1,6 +1,6 @@
-// The shipped default strategy's other rules, through the engine: updates, the conditions of
-// Cooperate, the policies it uses, FollowLeader (configured and local-leader rule),
-// EndCooperation, StopAtGoal and SaveEnergy.
+// The shipped strategies' other rules, through the engine: updates, the conditions of the seed
+// table's Cooperate (seed-table.*) and the policies it uses, FollowLeader (configured and
+// local-leader rule), EndCooperation, StopAtGoal and SaveEnergy (the default's).
 #include <gtest/gtest.h>
 
 #include "robocoop/interactions/robot_library.hpp"
@@ -14,7 +14,7 @@ using Eigen::Vector2d;
 // A neighbour that would be cooperated with: more satisfied and ahead on the way to the goal.
 constexpr double kBetter = 0.75;
 
-TEST_F(StrategyFixture, UpdatesRunFirstByPriorityAndAreRecorded) {
+TEST_F(SeedTableFixture, UpdatesRunFirstByPriorityAndAreRecorded) {
   const Outcome out = decide({neighbour(1, {3, 0}, kBetter)});
   ASSERT_GE(out.decisions.size(), 3u);
   EXPECT_EQ(out.decisions[0].interaction, "Localise");
@@ -35,7 +35,7 @@ TEST_F(StrategyFixture, UpdatesRunFirstByPriorityAndAreRecorded) {
   EXPECT_EQ(out.decisions[3].interaction, "Cooperate");
 }
 
-TEST_F(StrategyFixture, BestSatisfactionChoosesTheMostSatisfiedNeighbour) {
+TEST_F(SeedTableFixture, BestSatisfactionChoosesTheMostSatisfiedNeighbour) {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const Outcome out = decide({neighbour(1, {3, 0}, 0.6), neighbour(2, {2, 1}, 0.9)}, {}, seed);
     const agents::DecisionRecord* d = out.find("Cooperate");
@@ -44,18 +44,18 @@ TEST_F(StrategyFixture, BestSatisfactionChoosesTheMostSatisfiedNeighbour) {
   }
 }
 
-TEST_F(StrategyFixture, TheCooperateCellsDistanceLimitIsFiveMetres) {
+TEST_F(SeedTableFixture, TheCooperateCellsDistanceLimitIsFiveMetres) {
   EXPECT_TRUE(decide({neighbour(1, {5.0, 0}, kBetter)}).performed("Cooperate"));
   EXPECT_FALSE(decide({neighbour(1, {5.01, 0}, kBetter)}).performed("Cooperate"));
 }
 
-TEST_F(StrategyFixture, NoCooperationWithOnesOwnFollower) {
+TEST_F(SeedTableFixture, NoCooperationWithOnesOwnFollower) {
   EXPECT_FALSE(decide({neighbour(1, {3, 0}, kBetter, /*leader=*/0)}).performed("Cooperate"));
   // A neighbour following someone else is fine.
   EXPECT_TRUE(decide({neighbour(1, {3, 0}, kBetter, /*leader=*/2)}).performed("Cooperate"));
 }
 
-TEST_F(StrategyFixture, NoCooperationWhileCooperating) {
+TEST_F(SeedTableFixture, NoCooperationWhileCooperating) {
   agents::StrategyState busy;
   busy.waypoint = Vector2d(6, 6);
   busy.waypoint_from = 2;
@@ -66,7 +66,7 @@ TEST_F(StrategyFixture, NoCooperationWhileCooperating) {
   EXPECT_DOUBLE_EQ(out.state.waypoint->x(), 6.0);
 }
 
-TEST_F(StrategyFixture, CooperationEndsWhenReachedOrTimedOut) {
+TEST_F(SeedTableFixture, CooperationEndsWhenReachedOrTimedOut) {
   agents::StrategyState busy;
   busy.waypoint = Vector2d(0.4, 0.0);  // within the 0.5 m waypoint tolerance
   busy.waypoint_from = 1;
@@ -145,7 +145,7 @@ TEST(RobotLibrary, EveryDocumentedPrimitiveExistsWithItsKind) {
                                               : f.find_action(p.name) != nullptr;
     EXPECT_TRUE(found) << p.kind << " " << p.name;
   }
-  EXPECT_EQ(robot_primitives().size(), 27u);
+  EXPECT_EQ(robot_primitives().size(), 37u);
 }
 
 }  // namespace

@@ -140,6 +140,7 @@ class Robot {
   Eigen::Vector2d start_ = Eigen::Vector2d::Zero();
   std::vector<double> last_ranges_;
   double range_max_ = 0.0;
+  double scan_angle_min_ = 0.0, scan_angle_increment_ = 0.0;  // the last scan's layout
   CostMode applied_cost_ = CostMode::time;
 
   RobotTelemetry telemetry_;

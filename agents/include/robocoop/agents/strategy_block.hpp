@@ -6,6 +6,7 @@
 // engine with the robot interaction library (interactions/); agents/ only knows this interface.
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -31,8 +32,11 @@ struct StrategyInput {
   std::optional<std::uint32_t> configured_leader;   // `leader: R1`
   bool follow_nearest = false;                      // `leader: nearest` (local-leader rule)
   std::span<const behaviours::NeighbourState> neighbours;
-  std::span<const double> ranges;  // the last range scan
+  std::span<const double> ranges;  // the last range scan, beam k at angle_min + k increment
   double range_max = 0.0;
+  double scan_angle_min = 0.0;        // rad, in the robot's frame
+  double scan_angle_increment = 0.0;  // rad
+  double v_max = 0.5;                 // m/s, the robot's speed limit
   double battery_level = 1.0;  // fraction of capacity
   bool battery_low = false;
 };
@@ -49,9 +53,18 @@ struct DecisionRecord {
 
 // What the strategy has decided; it persists from tick to tick (the block changes it).
 struct StrategyState {
-  std::optional<Eigen::Vector2d> waypoint;     // intermediate objective while cooperating
-  std::optional<std::uint32_t> waypoint_from;  // whose position it was
+  // Why the robot pursues an intermediate objective: it cooperates (seed §5), or it is on its
+  // way round a deadlock (to the right of its way, or back from a neighbour it gives way to).
+  enum class Detour { cooperation, sidestep, give_way };
+  std::optional<Eigen::Vector2d> waypoint;     // intermediate objective
+  std::optional<std::uint32_t> waypoint_from;  // the neighbour it was about, if one
   double waypoint_since = 0.0;
+  Detour waypoint_kind = Detour::cooperation;
+  // Progress toward the goal (stall detection): the nearest the robot has come to it, and when
+  // it last came that much nearer; and whether a deadlock it resolves is not yet behind it.
+  double nearest = std::numeric_limits<double>::infinity();
+  double nearest_since = 0.0;
+  bool deadlocked = false;
   std::optional<std::uint32_t> leader;  // the robot followed now
   bool holding = false;                 // goal reached: stay still
   CostMode cost = CostMode::time;
@@ -64,7 +77,7 @@ struct StrategyState {
 
 // Something the strategy noticed that the recorder should keep (`events` table).
 struct StrategyEvent {
-  std::string kind;  // cooperation_start, cooperation_end, energy_saving
+  std::string kind;  // cooperation_start, cooperation_end, energy_saving, deadlock_detected, deadlock_resolved
   int other = -1;
   std::string detail;
 };

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "robocoop/agents/strategy_block.hpp"
+#include "robocoop/behaviours/strategy/way_points.hpp"
 #include "robocoop/engine/world.hpp"
 #include "robocoop/interactions/strategy_params.hpp"
 
@@ -23,6 +24,7 @@ class RobotView final : public engine::World {
     double satisfaction;
     double fulfilment;
     std::int32_t leader;  // whom it follows, -1 if none
+    double radius;
   };
 
   // Prepares the view for one tick.
@@ -48,6 +50,8 @@ class RobotView final : public engine::World {
   double fulfilment(engine::AgentId id) const;
   // The robot's fulfilment f_A evaluated at `at` (0 without a goal).
   double own_fulfilment_at(const Eigen::Vector2d& at) const;
+  // What the robot knows around it, for the way points (behaviours/strategy/way_points.hpp).
+  behaviours::Surroundings surroundings() const;
 
  private:
   const agents::StrategyInput* in_ = nullptr;
@@ -55,6 +59,7 @@ class RobotView final : public engine::World {
   const StrategyParams* params_ = nullptr;
   std::vector<agents::StrategyEvent>* events_ = nullptr;
   std::vector<Other> others_;
+  std::vector<behaviours::Surroundings::Neighbour> around_;  // the others' discs
 };
 
 }  // namespace robocoop::interactions
