@@ -48,20 +48,32 @@ struct World {
   int stops = 0;
   bool finite = true;
 
+  // Reports `delay` periods old, brought forward with their own twist (as the Safety block
+  // does), with what that may miss.
+  int delay = 0;
+  std::vector<std::vector<Body>> history;
+
   SafetyResult filter(std::size_t i) const {
     const Body& b = bodies[i];
+    const std::vector<Body>& heard =
+        history.size() > static_cast<std::size_t>(delay) ? history[history.size() - 1 - delay]
+                                                          : bodies;
+    const double age = history.size() > static_cast<std::size_t>(delay) ? delay * kDt : 0.0;
     std::vector<SafetyNeighbour> near;
     for (std::size_t j = 0; j < bodies.size(); ++j) {
       if (j == i) continue;
-      const Body& o = bodies[j];
+      const Body& o = heard[j];
+      const Pose2 q = integrate_unicycle(o.pose, o.command, age);
       SafetyNeighbour n;
       n.id = static_cast<int>(j);
-      n.position = {o.pose.x, o.pose.y};
-      n.heading = o.pose.theta;
-      n.velocity = o.command.v * Vector2d(std::cos(o.pose.theta), std::sin(o.pose.theta));
+      n.position = {q.x, q.y};
+      n.heading = q.theta;
+      n.velocity = o.command.v * Vector2d(std::cos(q.theta), std::sin(q.theta));
       n.turn_rate = o.command.w;
       n.radius = o.radius;
       n.reciprocal = o.filtered;
+      n.uncertainty = 0.5 * o.limits.a_max * age * age;
+      n.speed_uncertainty = o.limits.a_max * age;
       near.push_back(n);
     }
     SafetyProblem p;
@@ -79,6 +91,7 @@ struct World {
   }
 
   void step() {
+    history.push_back(bodies);
     std::vector<Twist> next;
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       const Body& b = bodies[i];
@@ -171,6 +184,23 @@ TEST(BarrierFilter, AFollowerStopsBehindALeaderThatBrakesHard) {
   w.bodies[1].aim.reset();  // the leader brakes (its filter leaves braking alone)
   w.run(10.0);
   EXPECT_GT(w.min_gap, 0.0);
+}
+
+// The same with reports up to 0.6 s late: the follower hears a leader that is still
+// fast while it is braking, and must count on its having slowed.
+TEST(BarrierFilter, AFollowerStopsBehindALeaderItHearsLate) {
+  for (double a : {0.3, 0.5, 1.0})
+    for (int delay : {5, 12, 20, 30})
+      for (double gap : {0.5, 0.8, 1.5}) {
+        const MotionLimits lim{0.6, 1.5, a, 3.0};
+        World w;
+        w.delay = delay;
+        w.bodies = {moving(0, 0, 0, {40, 0}, lim), moving(gap, 0, 0, {40, 0}, lim)};
+        w.run(2.0);
+        w.bodies[1].aim.reset();
+        w.run(10.0);
+        EXPECT_GT(w.min_gap, 0.0) << "a_max " << a << " delay " << delay << " gap " << gap;
+      }
 }
 
 TEST(BarrierFilter, ARobotAimedAtAWallStopsShortOfIt) {

@@ -97,16 +97,24 @@ class Rows {
              const std::optional<Mover>& body, double speed_error, bool half, const char* kind,
              int id) {
     const double spare = d + g.dot(drift_) - own_ - other;
+    // The other may by now be up to `speed_error` faster toward this robot than it said, and
+    // it reckons this robot's rate from a report as old: both count against the share.
+    const double error = std::max(0.0, speed_error);
     add(g,
-        half ? 0.5 * (-q_.gain * spare + g.dot(velocity_ + moving)) : -q_.gain * spare,
+        half ? 0.5 * (-q_.gain * spare + g.dot(velocity_ + moving)) + error : -q_.gain * spare,
         spare, kind, id);
     if (a_ <= 0.0) return;
     // As the other side reckons it from this robot's report (its turn rate as it is now).
     const double mine = braking_way(heading_, v0_, w0_, -g);
     double theirs = 0.0;
     if (body) {
-      const double v = body->v + std::copysign(std::max(0.0, speed_error), body->v);
-      theirs = braking_way(body->heading, v, body->w, g);
+      // Its speed along its heading is anywhere within `error` of what it said: the worst
+      // for this robot counts (one drawing away may have slowed, or be backing toward it).
+      // The way is piecewise quadratic in the speed, zero at rest: its most is at an end of
+      // the interval, or zero.
+      theirs = std::max(braking_way(body->heading, body->v - error, body->w, g),
+                        braking_way(body->heading, body->v + error, body->w, g));
+      if (std::abs(body->v) <= error) theirs = std::max(theirs, 0.0);
     }
     const double budget = half ? 0.5 * (spare + mine - theirs) : spare - theirs;
     // Forward, then backward: the speed that keeps the way within the budget.
