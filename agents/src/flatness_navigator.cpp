@@ -237,13 +237,22 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
         p.intuitive = nullptr;
         o = solve(p, &intuitive_, stats);
       }
+      const bool at_rest = turns_in_place() && from_.twist.v < kRest;
+      if (!o.solved && !at_rest) {
+        // No section keeps the separation within the limits (in a crowd, a neighbour's
+        // intuitive section through where this robot is): the one that misses the least of it,
+        // a penalty in the cost, rather than braking; the safety layer keeps them apart. (At
+        // rest, a robot that turns on the spot takes a way out instead, below: a section into
+        // the neighbour would only be held back.)
+        p.soft_separation = true;
+        o = solve(p, &intuitive_, stats);
+      }
       if (o.solved) {
         next_ = o.section;
         stuck_ = 0;
       } else {
         // No section keeps clear of the neighbours from tau_{k+1}: brake now, not at tau_{k+1};
         // from rest, face a way out next period.
-        const bool at_rest = turns_in_place() && from_.twist.v < kRest;
         brake_now(in);
         ++stats.failures;
         notices.push_back({"planner_fallback", "planned section: " + o.failure});

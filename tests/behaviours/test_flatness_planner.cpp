@@ -10,6 +10,7 @@
 
 #include "robocoop/behaviours/planning/flatness_planner.hpp"
 #include "robocoop/behaviours/planning/guide.hpp"
+#include "planning_test_support.hpp"
 
 namespace robocoop::behaviours {
 namespace {
@@ -83,6 +84,14 @@ void expect_continuity(const Section& s, const PlanningProblem& p) {
   EXPECT_NEAR(wrap_angle(r.pose.theta - p.from.pose.theta), 0.0, 1e-6);
   EXPECT_NEAR(r.twist.v, p.from.twist.v, 1e-9);
   EXPECT_NEAR(r.twist.w, p.from.twist.w, 1e-4);
+}
+
+// A neighbour's section: 2 s from `start`, straight and uniform from a to b (8 points evenly
+// spread, near enough the Greville abscissae).
+Section straight_section(double start, const Vector2d& a, const Vector2d& b) {
+  Vector2d pts[8];
+  for (int i = 0; i < 8; ++i) pts[i] = a + (b - a) * (i / 7.0);
+  return planning_test::spline_section(start, 2.0, pts);
 }
 
 TEST(FlatnessPlanner, FreeSpaceMovingStartWithinLimitsAndContinuous) {
@@ -313,13 +322,7 @@ TEST(FlatnessPlanner, PlannedStepKeepsSeparationFromAHeadOnNeighbour) {
   // coming the other way along the same line at 0.4 m/s.
   const PlanOutcome intuitive = planner.plan(p);
   ASSERT_TRUE(intuitive.solved) << intuitive.failure;
-  Section other;
-  other.kind = Section::Kind::spline;
-  other.start = p.start;
-  other.duration = 2.0;
-  other.count = 8;
-  other.degree = 3;
-  for (int i = 0; i < 8; ++i) other.points[static_cast<std::size_t>(i)] = Vector2d(2.2 - 0.8 * i / 7.0, 0.05);
+  const Section other = straight_section(p.start, Vector2d(2.2, 0.05), Vector2d(1.4, 0.05));
   std::vector<PlannedNeighbour> nb{{other, 0.2, true, false}};
   p.neighbours = nb;
   p.intuitive = &intuitive.section;
@@ -344,6 +347,42 @@ TEST(FlatnessPlanner, PlannedStepKeepsSeparationFromAHeadOnNeighbour) {
   EXPECT_LE(deviation, params.max_deviation + 1e-3);
   expect_within_limits(d, kLimits);
   expect_continuity(out.section, p);
+}
+
+// Three neighbours abreast coming at a robot at full speed, closer than it can brake or turn
+// from: no section keeps the separation (the planned step fails, and the robot would brake).
+// With the separation as a penalty (the navigator's last try, docs/planning.md) a section is
+// found; it keeps every limit and starts where the robot is, and it misses less of the
+// separation than braking straight does. (The safety layer keeps the robots apart.)
+TEST(FlatnessPlanner, SoftSeparationFindsTheSectionThatMissesTheLeast) {
+  const FlatnessPlanner planner{FlatnessPlannerParams{}};
+  PlanningProblem p = base_problem();
+  p.from = {{0.0, 0.0, 0.0}, {0.5, 0.0}};
+  std::vector<PlannedNeighbour> nb;
+  for (double y : {-0.45, 0.0, 0.45})
+    nb.push_back({straight_section(p.start, Vector2d(1.1, y), Vector2d(0.1, y)), 0.2, true, false});
+  p.neighbours = nb;
+  const PlanOutcome hard = planner.plan(p);
+  ASSERT_FALSE(hard.solved);
+  p.soft_separation = true;
+  const PlanOutcome soft = planner.plan(p);
+  ASSERT_TRUE(soft.solved) << soft.failure;
+  const Dense d = dense(soft.section, 0.0);
+  ASSERT_TRUE(d.finite);
+  expect_within_limits(d, kLimits);
+  expect_continuity(soft.section, p);
+  const double need = p.radius + 0.2 + FlatnessPlannerParams{}.neighbour_margin;
+  const Section brake = braking_section({p.from.pose, p.from.twist}, p.start, kLimits.a_max, 2.0);
+  const auto missing = [&](const Section& own) {
+    double worst = 0.0;
+    for (int k = 0; k < 140; ++k) {
+      const double t = p.start + 2.0 * k / 139.0;
+      for (const PlannedNeighbour& n : nb)
+        worst = std::max(worst, need - (flat_at(own, t).z - flat_at(n.trajectory, t).z).norm());
+    }
+    return worst;
+  };
+  EXPECT_LT(missing(soft.section), missing(brake));
 }
 
 TEST(Conflicts, CollisionConflictBoundary) {

@@ -767,6 +767,38 @@ TEST(SectionProgram, InitialGuessesKeepContinuity) {
   }
 }
 
+// The planner's last start when the straight ones fail (docs/planning.md): along the start's
+// own arc, its curvature w / v kept, slowing evenly to rest within the horizon. It keeps the
+// start state, its points lie on that arc, and it goes no faster than the start nor brakes
+// harder than a_max.
+TEST(SectionProgram, TheGuessAlongTheArcSlowsOnTheStartsCurvature) {
+  Rig su;
+  const auto prog = su.program(false);
+  const auto x = prog->initial_along_the_arc();
+  const Section s = prog->section(x.data());
+  const Reference r = reference_at(s, 1.0);
+  EXPECT_NEAR(r.pose.x, 0.0, 1e-12);
+  EXPECT_NEAR(r.pose.y, 0.0, 1e-12);
+  EXPECT_NEAR(r.pose.theta, 0.1, 1e-12);
+  EXPECT_NEAR(r.twist.v, 0.3, 1e-12);
+  // The circle of radius v / w = 1.5 m tangent to the heading at P1 (P0, P1 carry the state).
+  const double R = 0.3 / 0.2;
+  const Vector2d centre = s.points[1] + R * Vector2d(-std::sin(0.1), std::cos(0.1));
+  for (int i = 2; i < 8; ++i) EXPECT_NEAR((s.points[static_cast<std::size_t>(i)] - centre).norm(), R, 1e-9) << i;
+  double way = 0.0;
+  Vector2d last = flat_at(s, 1.0).z;
+  for (int k = 1; k <= 200; ++k) {
+    const double t = 1.0 + 2.0 * k / 200.0;
+    const FlatOutput f = flat_at(s, t);
+    way += (f.z - last).norm();
+    last = f.z;
+    EXPECT_LE(f.dz.norm(), 0.3 + 1e-9) << t;
+    EXPECT_LE(std::abs(f.dz.normalized().dot(f.ddz)), 0.5) << t;
+  }
+  EXPECT_LE(way, 0.5 * 0.3 * 2.0 + 0.05);  // slowing evenly to rest: v0 T / 2
+  EXPECT_GT(way, 0.2);
+}
+
 TEST(SectionProgram, FinalDurationBounds) {
   // lower max(T_c / 2, distance / v_max), upper max(4 T_p, 6 distance / v_max); control points free.
   Rig su;

@@ -62,12 +62,17 @@ TEST(PlanningRuns, ThirtyTwoRobotSwapIsCollisionFree) {
 
 TEST(PlanningRuns, WithoutKeepingRightTheEightRobotSwapJams) {
   // What keep_right is for (docs/planning.md): the seed's planner alone deadlocks at the centre.
-  // By t = 20 s the robots keeping right have passed the centre without one failed solve; the
-  // others are stuck there, their planned sections failing (and falling back to braking).
-  const Outcome o = run("swap-8.yaml", {"families.Robot.planner.keep_right=0", "duration=20"});
-  EXPECT_GT(o.metric("planner_failures"), 20.0);
-  const Outcome right = run("swap-8.yaml", {"duration=20"});
+  // By t = 30 s the robots keeping right have all arrived without one failed solve, and the
+  // safety layer never had to hold one back; the others are still stuck there, pressing on
+  // each other (their sections, with the separation a penalty where it cannot hold, held back
+  // by the safety layer thousands of times).
+  const Outcome o = run("swap-8.yaml", {"families.Robot.planner.keep_right=0", "duration=30"});
+  EXPECT_EQ(o.metric("goals_reached"), 0.0);
+  EXPECT_GT(o.metric("safety_interventions"), 1000.0);
+  const Outcome right = run("swap-8.yaml", {"duration=30"});
+  EXPECT_EQ(right.metric("goals_reached"), 8.0);
   EXPECT_EQ(right.metric("planner_failures"), 0.0);
+  EXPECT_EQ(right.metric("safety_interventions"), 0.0);
 }
 
 TEST(PlanningRuns, ConflictsAreResolvedUnderTenPercentMessageLoss) {

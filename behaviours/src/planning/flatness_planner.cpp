@@ -15,12 +15,23 @@ namespace {
 struct Counted {
   const SectionProgram* program;
   int evaluations = 0;
+  // Instead of the cost, the distance from this guess: SLSQP looks for the nearest point that
+  // keeps every row.
+  const std::vector<double>* anchor = nullptr;
 };
 
 double objective(unsigned n, const double* x, double* grad, void* data) {
   auto* c = static_cast<Counted*>(data);
   ++c->evaluations;
-  (void)n;
+  if (c->anchor) {
+    double f = 0.0;
+    for (unsigned i = 0; i < n; ++i) {
+      const double d = x[i] - (*c->anchor)[i];
+      f += d * d;
+      if (grad) grad[i] = 2.0 * d;
+    }
+    return f;
+  }
   return c->program->cost(x, grad);
 }
 
@@ -93,11 +104,31 @@ PlanOutcome FlatnessPlanner::plan(const PlanningProblem& problem, const Section*
     have = true;
     if (best.solved && best.converged) break;
   }
+  if (!best.solved && !problem.max_curvature &&
+      params_.evaluation_budget - evaluations >= params_.max_evaluations / 4) {
+    // Last, along the start's own arc, slowing: near a braking arc, which keeps every rate
+    // limit, where the straight guesses led SLSQP to points it could not leave. (A car's
+    // guesses are drivable arcs already.)
+    std::vector<double> x = program.initial_along_the_arc();
+    // First the nearest point to it that keeps every row, then, from there, the cost (the
+    // feasible point stands if that fails).
+    PlanOutcome out = solve(program, x, params_.evaluation_budget - evaluations, true);
+    evaluations += out.evaluations;
+    if (out.solved) {
+      std::vector<double> y = x;
+      PlanOutcome better = solve(program, y, std::max(1, params_.evaluation_budget - evaluations));
+      evaluations += better.evaluations;
+      if (better.solved) out = better;
+    }
+    out.final_approach = final;
+    if (out.solved) best = out;
+  }
   best.evaluations = evaluations;
   return best;
 }
 
-PlanOutcome FlatnessPlanner::solve(SectionProgram& program, std::vector<double>& x, int budget) const {
+PlanOutcome FlatnessPlanner::solve(SectionProgram& program, std::vector<double>& x, int budget,
+                                   bool feasibility) const {
   PlanOutcome out;
   const double accept = 10.0 * params_.tolerance;
   constexpr double kProgress = 0.9;  // a round that leaves its rows broken by more than this share of the last's has stalled
@@ -105,7 +136,8 @@ PlanOutcome FlatnessPlanner::solve(SectionProgram& program, std::vector<double>&
   // Between the samples a solution may break a limit: where it does (at ten times the samples)
   // the constraints are added there and the solve resumed, twice at most.
   for (int round = 0;; ++round) {
-    Counted counted{&program};
+    const std::vector<double> anchor = x;
+    Counted counted{&program, 0, feasibility ? &anchor : nullptr};
     nlopt::opt opt(nlopt::LD_SLSQP, static_cast<unsigned>(program.variables()));
     opt.set_min_objective(objective, &counted);
     opt.add_inequality_mconstraint(

@@ -167,7 +167,9 @@ SectionProgram::SectionProgram(const PlanningProblem& problem, const FlatnessPla
       near = near || d - travel <= problem.radius + nb.radius + params.neighbour_margin;
       far = far || d + travel >= problem.comm_range - params.neighbour_margin;
     }
-    avoid_.push_back(nb.avoid && near);
+    const bool soft = problem.soft_separation && !final_;
+    avoid_.push_back(nb.avoid && near && !soft);
+    soft_.push_back(nb.avoid && near && soft);
     // As for obstacles, a start already closer than the separation asks it from what it has
     // (less a little), growing to the full one at the end of the horizon: otherwise two robots
     // that came too close could never plan apart again, and would stand braking for good.
@@ -429,6 +431,31 @@ std::vector<double> SectionProgram::initial(const Section* warm, double turn) co
   return x;
 }
 
+std::vector<double> SectionProgram::initial_along_the_arc() const {
+  std::vector<double> x = initial(nullptr);
+  if (final_) return x;
+  const int n = basis_.control_points(), p = basis_.degree();
+  const double v0 = std::clamp(problem_.from.twist.v, 0.0, problem_.limits.v_max);
+  const double T = problem_.horizon;
+  const double curvature = v0 > kRestSpeed ? problem_.from.twist.w / v0 : 0.0;
+  // Slowing at a constant rate to rest at the end: the way is v0 T / 2.
+  const double length = 0.5 * v0 * T;
+  const double xi1 = greville(1, n, p);
+  const Vector2d p1 = points_[1].fixed;
+  const Pose2 from{p1.x(), p1.y(), problem_.from.pose.theta};
+  for (int i = 2; i < n; ++i) {
+    const Point& pt = points_[static_cast<std::size_t>(i)];
+    if (pt.var < 0) continue;
+    // The share of the way covered by the Greville abscissa's time, slowing linearly.
+    const double u = std::clamp((greville(i, n, p) - xi1) / (1.0 - xi1), 0.0, 1.0);
+    const double along = length * u * (2.0 - u);
+    const Pose2 on = integrate_unicycle(from, {along, along * curvature}, 1.0);
+    x[static_cast<std::size_t>(pt.var)] = on.x;
+    x[static_cast<std::size_t>(pt.var) + 1] = on.y;
+  }
+  return x;
+}
+
 SectionProgram::Arc SectionProgram::car_arc(const Vector2d& from, const Vector2d& end) const {
   // The circle tangent to the start heading through `end`: curvature 2 sin(e) / d, length to
   // `end` d e / sin(e), e the bearing of `end` off the heading, d its distance. Beyond the
@@ -489,6 +516,24 @@ double SectionProgram::cost(const double* x, double* grad) const {
     if (grad && last.var >= 0) {
       grad[last.var] += wp * 2.0 * e.x() * scale;
       grad[last.var + 1] += wp * 2.0 * e.y() * scale;
+    }
+  }
+  if (!final_ && std::find(soft_.begin(), soft_.end(), true) != soft_.end()) {
+    // The separation as a penalty: (what is missing of it / 5 cm)^2, averaged over the samples.
+    constexpr double kSoftScale = 0.05;  // m
+    for (std::size_t k = 0; k < cost_samples_.size(); ++k) {
+      const BasisSample& bs = cost_samples_[k];
+      const Vector2d z = derivative_at(cv, bs, 0);
+      const double t = problem_.start + bs.s * T;
+      for (std::size_t i = 0; i < problem_.neighbours.size(); ++i) {
+        if (!soft_[i]) continue;
+        const Vector2d delta = z - flat_at(problem_.neighbours[i].trajectory, t).z;
+        const double dist = std::max(delta.norm(), 1e-9);
+        const double missing = separation(i, bs.s) - dist;
+        if (missing <= 0.0) continue;
+        J += (missing / kSoftScale) * (missing / kSoftScale) / K;
+        if (grad) chain(bs, 0, Vector2d(-2.0 * missing / (kSoftScale * kSoftScale * K) * delta / dist));
+      }
     }
   }
   const double eps = 0.05 * V * 0.05 * V;  // keeps w^2 = (z' x z'')^2 / |z'|^4 finite at rest

@@ -93,6 +93,10 @@ struct PlanningProblem {
   std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> bounds;  // walls: min, max corners
   std::span<const PlannedNeighbour> neighbours;
   const Section* intuitive = nullptr;  // the robot's own, for the deviation constraint
+  // The separation from the neighbours as a cost (a penalty on what is missing of it) rather
+  // than as rows: the planned step's last try, where the rows have no solution within the
+  // limits (FlatnessNavigator; the safety layer keeps the robots apart).
+  bool soft_separation = false;
   PlannerCost cost = PlannerCost::time;
   // A car-like robot's curvature bound kappa_max (1/m, models/car_like.hpp): at the samples
   // |z' x z''| <= kappa_max |z'|^3, and from rest it sets off straight. None: a unicycle.
@@ -126,7 +130,8 @@ class FlatnessPlanner {
 
  private:
   // Solves from x (left at the solver's last point), adding samples where the limits break.
-  PlanOutcome solve(SectionProgram& program, std::vector<double>& x, int budget) const;
+  // With `feasibility`, no cost: the first point SLSQP finds that keeps every row.
+  PlanOutcome solve(SectionProgram& program, std::vector<double>& x, int budget, bool feasibility = false) const;
 
   FlatnessPlannerParams params_;
   BSplineBasis basis_;

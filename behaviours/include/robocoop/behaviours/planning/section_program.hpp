@@ -45,6 +45,10 @@ class SectionProgram {
   // Initial guesses: along `warm` (a previous section, shifted in time), or straight from the
   // start toward the aim turned by `turn` radians (positive: to the left).
   std::vector<double> initial(const Section* warm, double turn = 0.0) const;
+  // A guess along the start's own arc (its curvature w / v kept), slowing to rest within the
+  // horizon: near a braking arc, which keeps every rate limit, so that SLSQP starts close to a
+  // feasible section when the straight guesses led it nowhere.
+  std::vector<double> initial_along_the_arc() const;
   std::vector<double> lower_bounds() const;
   std::vector<double> upper_bounds() const;
 
@@ -145,6 +149,7 @@ class SectionProgram {
   std::array<bool, 4> walls_{};  // within reach: left, right, bottom, top
   std::array<double, 4> wall_clearances_{};
   std::vector<bool> avoid_, connect_;  // per neighbour: whether its rows are in
+  std::vector<bool> soft_;             // per neighbour: its separation is a penalty in the cost
   std::vector<double> separations_;    // per neighbour: the separation asked at the start
   std::vector<std::pair<std::size_t, double>> departure_;  // from rest: sample, cos(w_max t) (extra rows)
   // The separation asked from a neighbour at sample s: from what the start has to the full one.
