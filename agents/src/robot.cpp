@@ -8,6 +8,7 @@
 
 #include "robocoop/behaviours/actuation/differential_drive.hpp"
 #include "robocoop/behaviours/models/unicycle.hpp"
+#include "robocoop/behaviours/planning/guide.hpp"
 #include "robocoop/behaviours/tracking/formation.hpp"
 #include "robocoop/behaviours/tracking/kanayama.hpp"
 
@@ -361,6 +362,23 @@ void Robot::decide(double now) {
   in.scan_angle_min = scan_angle_min_;
   in.scan_angle_increment = scan_angle_increment_;
   in.v_max = config_.limits.v_max;
+  if (task_.goal) {
+    // The way round what is known, as the planner aims (so that a robot going round a wall
+    // counts as progressing, and its way, not the wall, is what it finds blocked).
+    behaviours::GuideProblem g;
+    g.start = {telemetry_.estimate.x, telemetry_.estimate.y};
+    g.goal = *task_.goal;
+    g.obstacles = obstacles_;
+    g.clearance = config_.planning_radius() + config_.flatness.safety_margin;
+    g.bounds = config_.bounds;
+    way_ = behaviours::guide_path(g);
+    if (way_.size() >= 2) {
+      double length = 0.0;
+      for (std::size_t k = 1; k < way_.size(); ++k) length += (way_[k] - way_[k - 1]).norm();
+      in.way_next = way_[1];
+      in.way_length = length;
+    }
+  }
   in.battery_level = battery_.level();
   in.battery_low = battery_.low();
   strategy_events_.clear();

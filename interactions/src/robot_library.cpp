@@ -144,10 +144,18 @@ double block_reach(RobotView& v) {
   return std::max(0.5, 3.0 * v.in().radius);
 }
 
-// The way the robot wants to go now: toward its intermediate objective, else its goal.
+// The way the robot wants to go now: toward its intermediate objective, else along its way to
+// the goal round the obstacles it knows (the next point of that way), else straight at it.
 std::optional<Eigen::Vector2d> objective_of(RobotView& v) {
   if (v.state().waypoint) return v.state().waypoint;
+  if (v.in().way_next) return v.in().way_next;
   return v.in().goal;
+}
+
+// How far the goal is: along that way, else straight.
+double distance_to_goal(RobotView& v) {
+  if (v.in().way_length) return *v.in().way_length;
+  return (v.position(RobotView::kSelf) - *v.in().goal).norm();
 }
 
 // Whether `at` lies within 60 degrees of the robot's way, within `reach`.
@@ -171,7 +179,7 @@ void track_progress(engine::World& w, AgentId self, std::span<const AgentId>) {
     s.nearest_since = now;
     return;
   }
-  const double d = (v.position(self) - *v.in().goal).norm();
+  const double d = distance_to_goal(v);
   const double step = v.params().stall_speed * v.in().v_max * v.params().stall_window;
   if (d < s.nearest - step || !std::isfinite(s.nearest)) {
     const bool again = std::isfinite(s.nearest);
@@ -223,7 +231,7 @@ bool has_right_of_way(engine::World& w, AgentId self, AgentId other) {
 // Where the right-hand rule sends the robot: beside it, to the right of its way (then half
 // right, then back right), two radii and some over.
 std::optional<Eigen::Vector2d> sidestep_point(RobotView& v) {
-  const std::optional<Eigen::Vector2d> to = v.in().goal;
+  const std::optional<Eigen::Vector2d> to = v.in().way_next ? v.in().way_next : v.in().goal;
   if (!to) return std::nullopt;
   const Eigen::Vector2d d = *to - v.position(RobotView::kSelf);
   constexpr double kQuarter = 0.5 * std::numbers::pi;

@@ -101,6 +101,8 @@ class StrategyFixture : public ::testing::Test {
     in.radius = 0.2;
     in.goal_tolerance = 0.1;
     in.v_max = 0.5;
+    in.way_next = way_next;
+    in.way_length = way_length;
     in.battery_low = battery_low;
     Outcome out;
     out.state = state;
@@ -116,6 +118,9 @@ class StrategyFixture : public ::testing::Test {
   std::optional<std::uint32_t> configured_leader;
   bool follow_nearest = false;
   bool battery_low = false;
+  // The way to the goal round the known obstacles, as the robot computes it (none: straight).
+  std::optional<Eigen::Vector2d> way_next;
+  std::optional<double> way_length;
   // A scan of the test's own, beam k at -pi + 2 pi k / size in the robot's frame (heading 0).
   std::vector<double> scan;
 };

@@ -76,6 +76,49 @@ TEST_F(Deadlocks, StalledWithANeighbourInTheWayItSidestepsToTheRight) {
   EXPECT_TRUE(decide({}, stalled_for(now, 5.0)).performed("Sidestep"));
 }
 
+// The goal behind a wall: the way round it (the planner's guide) starts toward +y. Progress is
+// measured along that way, so a robot going round the wall, its straight-line distance to the
+// goal growing, is not stalled; straight-line only, the same motion would be a stall.
+TEST_F(Deadlocks, GoingRoundAWallIsProgressAlongTheWay) {
+  const behaviours::NeighbourState beside = neighbour(1, {0.9, 0.5}, 0.25);  // toward the goal's line
+  way_next = Vector2d(0, 2);
+  way_length = 10.5;
+  Outcome out = decide({beside});
+  EXPECT_DOUBLE_EQ(out.state.nearest, 10.5);
+  now += 5.0;
+  at = {0.0, 0.5};  // 0.5 m up the way, further from the goal in a straight line
+  way_length = 10.0;
+  out = decide({beside}, out.state);
+  EXPECT_FALSE(out.performed("Sidestep"));
+  EXPECT_DOUBLE_EQ(out.state.nearest, 10.0);
+  EXPECT_DOUBLE_EQ(out.state.nearest_since, now);
+  // Without the way, the same run is a stall with something in the way.
+  way_next.reset();
+  way_length.reset();
+  at = {0.0, 0.0};
+  now -= 5.0;
+  out = decide({beside});
+  now += 5.0;
+  at = {0.0, 0.5};
+  EXPECT_TRUE(decide({beside}, out.state).performed("Sidestep"));
+}
+
+// What is in the way, and the way round it, follow the way, not the straight line to the goal:
+// with the way toward +y, a neighbour at +x is not in it, and one at +y is, the way round it to
+// its right, at +x.
+TEST_F(Deadlocks, TheWayRoundIsToTheRightOfTheWayNotOfTheGoalLine) {
+  way_next = Vector2d(0, 2);
+  way_length = 10.0;
+  agents::StrategyState s = stalled_for(now, 5.0);
+  s.nearest = 10.0;
+  EXPECT_FALSE(decide({neighbour(1, {0.9, 0.0}, 0.25)}, s).performed("Sidestep"));
+  const Outcome out = decide({neighbour(1, {0.0, 0.9}, 0.25)}, s);
+  ASSERT_TRUE(out.performed("Sidestep"));
+  ASSERT_TRUE(out.state.waypoint);
+  EXPECT_NEAR(out.state.waypoint->x(), 0.7, 1e-9);
+  EXPECT_NEAR(out.state.waypoint->y(), 0.0, 1e-9);
+}
+
 TEST_F(Deadlocks, WithTheRightClosedTheOneWithoutTheRightOfWayGivesWay) {
   close_the_right(0.3);
   behaviours::NeighbourState j = neighbour(1, {0.9, 0.0}, 0.25);

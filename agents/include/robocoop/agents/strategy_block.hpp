@@ -37,6 +37,11 @@ struct StrategyInput {
   double scan_angle_min = 0.0;        // rad, in the robot's frame
   double scan_angle_increment = 0.0;  // rad
   double v_max = 0.5;                 // m/s, the robot's speed limit
+  // The way to the goal around the obstacles the robot knows (the planner's guide,
+  // behaviours/planning/guide.hpp): its next point and its length. Without it (no goal, or
+  // no way computed), the straight line.
+  std::optional<Eigen::Vector2d> way_next;
+  std::optional<double> way_length;
   double battery_level = 1.0;  // fraction of capacity
   bool battery_low = false;
 };
