@@ -102,13 +102,8 @@ behaviours::PlanOutcome FlatnessNavigator::solve(const behaviours::PlanningProbl
 
 std::optional<Eigen::Vector2d> FlatnessNavigator::aim(const Inputs& in, const Reference& from) const {
   if (!in.objective || !config_.flatness.aim_around_obstacles) return std::nullopt;
-  behaviours::GuideProblem g;
-  g.start = {from.pose.x, from.pose.y};
-  g.goal = *in.objective;
-  g.obstacles = in.obstacles;
-  g.clearance = config_.planning_radius() + config_.flatness.safety_margin;
-  g.bounds = config_.bounds;
-  const std::vector<Eigen::Vector2d> path = behaviours::guide_path(g);
+  const std::vector<Eigen::Vector2d> path =
+      behaviours::guide_path(config_.guide({from.pose.x, from.pose.y}, *in.objective, in.obstacles));
   return behaviours::point_along(path, config_.flatness.lookahead * timing_.horizon * in.limits.v_max);
 }
 

@@ -365,13 +365,8 @@ void Robot::decide(double now) {
   if (task_.goal) {
     // The way round what is known, as the planner aims (so that a robot going round a wall
     // counts as progressing, and its way, not the wall, is what it finds blocked).
-    behaviours::GuideProblem g;
-    g.start = {telemetry_.estimate.x, telemetry_.estimate.y};
-    g.goal = *task_.goal;
-    g.obstacles = obstacles_;
-    g.clearance = config_.planning_radius() + config_.flatness.safety_margin;
-    g.bounds = config_.bounds;
-    way_ = behaviours::guide_path(g);
+    way_ = behaviours::guide_path(
+        config_.guide({telemetry_.estimate.x, telemetry_.estimate.y}, *task_.goal, obstacles_));
     if (way_.size() >= 2) {
       double length = 0.0;
       for (std::size_t k = 1; k < way_.size(); ++k) length += (way_[k] - way_[k - 1]).norm();

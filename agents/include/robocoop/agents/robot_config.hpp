@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "robocoop/behaviours/models/car_like.hpp"
 #include "robocoop/behaviours/perception/scan_obstacles.hpp"
 #include "robocoop/behaviours/planning/flatness_planner.hpp"
+#include "robocoop/behaviours/planning/guide.hpp"
 #include "robocoop/behaviours/planning/reactive_planner.hpp"
 #include "robocoop/behaviours/safety/barrier_filter.hpp"
 #include "robocoop/behaviours/tracking/kanayama.hpp"
@@ -83,6 +85,18 @@ struct RobotConfig {
   double comm_range = 10.0;     // m, the radio's, for those constraints
   // The walls, when the robot knows them (the planner keeps inside): lower-left, upper-right.
   std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> bounds;
+  // The way from `from` to `to` round `obstacles` as this robot's planner aims along it (its
+  // clearance, its walls): the guide's problem, for the navigator and the strategy alike.
+  behaviours::GuideProblem guide(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                                 std::span<const behaviours::Obstacle> obstacles) const {
+    behaviours::GuideProblem g;
+    g.start = from;
+    g.goal = to;
+    g.obstacles = obstacles;
+    g.clearance = planning_radius() + flatness.safety_margin;
+    g.bounds = bounds;
+    return g;
+  }
   TrackerMethod tracker = TrackerMethod::sliding_mode;
   SafetyConfig safety;
   behaviours::KanayamaGains kanayama;  // the kanayama tracker, and the sliding mode's nominal law
