@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(robocoop VERSION 0.10.0 DESCRIPTION "Autonomous navigation of swarms of cooperative mobile robots"
+project(robocoop VERSION 0.11.0 DESCRIPTION "Autonomous navigation of swarms of cooperative mobile robots"
         LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)

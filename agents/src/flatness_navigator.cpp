@@ -128,7 +128,20 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
     // Intuitive step: obstacles only, from the state the executed section reaches at tau_{k+1}.
     const Reference now_ref = behaviours::reference_at(current_, in.now, in.estimate.theta);
     const Eigen::Vector2d drift(in.estimate.x - now_ref.pose.x, in.estimate.y - now_ref.pose.y);
-    const bool reanchor = std::hypot(drift.x(), drift.y()) > kReanchor;
+    // Held back (by the safety layer, a push): behind a reference under way, having gone less
+    // than a quarter of what the reference goes in a period, two periods running. The section
+    // offset onto the robot (below) keeps the reference's speed by continuity, so it ran ahead by
+    // v T_c again each period: at 0.92 m/s, 0.46 m, under kReanchor, and a robot the safety layer
+    // held next to an obstacle stood so for 90 s (cross-2 of the suite). (The robot's own way
+    // in the period, not how far behind it is: a noisy estimate is behind at times, and moves.)
+    const Eigen::Vector2d at_now(in.estimate.x, in.estimate.y);
+    const Eigen::Vector2d along(std::cos(now_ref.pose.theta), std::sin(now_ref.pose.theta));
+    const bool held = now_ref.twist.v > kRest && -drift.dot(along) > kDrift && last_estimate_ &&
+                      (at_now - *last_estimate_).norm() < 0.25 * now_ref.twist.v * Tc;
+    last_estimate_ = at_now;
+    held_ = held ? held_ + 1 : 0;
+    const bool reanchor = drift.norm() > kReanchor || held_ >= 2;
+    if (reanchor) held_ = 0;
     if (reanchor) {
       current_ = behaviours::braking_section({in.estimate, {}}, in.now, brake, next_start_ - in.now, turn_brake);
     }

@@ -35,6 +35,7 @@ struct Drive {
   double now = 0.0;
   std::vector<Reference> refs;
   std::vector<NeighbourSection> neighbours;  // what the robot has received from the others
+  bool held = false;  // the robot stays where it is (held back: the safety layer, a push)
 
   // Steps the navigator every control period for `seconds`, the robot on its reference.
   void run(double seconds, const Eigen::Vector2d& goal, std::span<const Obstacle> obstacles = {},
@@ -50,7 +51,7 @@ struct Drive {
       in.neighbours = neighbours;
       const Reference r = nav.step(in, notices, stats);
       refs.push_back(r);
-      pose = r.pose;
+      if (!held) pose = r.pose;
     }
   }
 };
@@ -87,6 +88,36 @@ std::size_t count_notices(const std::vector<FlatnessNavigator::Notice>& notices,
   return static_cast<std::size_t>(std::count_if(notices.begin(), notices.end(), [&](const FlatnessNavigator::Notice& n) {
     return n.kind == "planner_fallback" && n.detail == detail;
   }));
+}
+
+TEST(FlatnessNavigator, AHeldBackRobotIsPlannedFromWhereItIsNotFromAReferenceRunningAhead) {
+  // Under way at full speed, the robot is held where it is for 4 s. Each section starts on the
+  // robot (offset by the drift) but keeps the reference's speed by continuity, so the reference
+  // ran ahead by v T_c = 0.25 m again every period at full speed, under the 0.5 m beyond which
+  // it is planned again from the robot at rest: a robot the safety layer held stood so for good,
+  // its reference never on it. Now, held two periods running (behind, having gone less than a
+  // quarter of the reference's way), it is planned from where it is, at rest, and sets off
+  // again from there; released, it goes on to its goal.
+  Drive d;
+  d.run(4.0, {10.0, 0.0});
+  ASSERT_GT(d.refs.back().twist.v, 0.45);
+  d.held = true;
+  d.run(4.0, {10.0, 0.0});
+  const Eigen::Vector2d at(d.pose.x, d.pose.y);
+  double nearest = 1e9, slowest = 1e9, farthest = 0.0;  // over the last 2 s held
+  for (std::size_t k = d.refs.size() - 100; k < d.refs.size(); ++k) {
+    const double apart = (Eigen::Vector2d(d.refs[k].pose.x, d.refs[k].pose.y) - at).norm();
+    nearest = std::min(nearest, apart);
+    farthest = std::max(farthest, apart);
+    slowest = std::min(slowest, d.refs[k].twist.v);
+  }
+  EXPECT_LT(nearest, 0.02);
+  EXPECT_LT(slowest, 0.05);
+  EXPECT_LT(farthest, 0.3);
+  d.held = false;
+  d.run(30.0, {10.0, 0.0});
+  EXPECT_NEAR(d.pose.x, 10.0, 0.05);
+  EXPECT_NEAR(d.pose.y, 0.0, 0.05);
 }
 
 TEST(FlatnessNavigator, BrakesAtOnceWhenANeighbourAnnouncesBrakingInItsWay) {

@@ -114,6 +114,8 @@ class FlatnessNavigator {
   // Steps at rest in a row that found no section (a jam, a tight spot): each turns the robot to
   // another way out before it plans again (free_heading), instead of braking where it is for good.
   int stuck_ = 0;
+  int held_ = 0;  // periods running the robot has been held back behind its reference (step())
+  std::optional<Eigen::Vector2d> last_estimate_;  // where the robot was at the last boundary
   bool recover_ = false;  // the planned step failed at rest: turn to a way out next period
 };
 
