@@ -141,8 +141,8 @@ Reference FlatnessNavigator::step(const Inputs& in, std::vector<Notice>& notices
     last_estimate_ = at_now;
     held_ = held ? held_ + 1 : 0;
     const bool reanchor = drift.norm() > kReanchor || held_ >= 2;
-    if (reanchor) held_ = 0;
     if (reanchor) {
+      held_ = 0;
       current_ = behaviours::braking_section({in.estimate, {}}, in.now, brake, next_start_ - in.now, turn_brake);
     }
     from_ = behaviours::reference_at(current_, next_start_, in.estimate.theta);

@@ -365,12 +365,12 @@ void Robot::decide(double now) {
   if (task_.goal) {
     // The way round what is known, as the planner aims (so that a robot going round a wall
     // counts as progressing, and its way, not the wall, is what it finds blocked).
-    way_ = behaviours::guide_path(
+    const std::vector<Eigen::Vector2d> way = behaviours::guide_path(
         config_.guide({telemetry_.estimate.x, telemetry_.estimate.y}, *task_.goal, obstacles_));
-    if (way_.size() >= 2) {
+    if (way.size() >= 2) {
       double length = 0.0;
-      for (std::size_t k = 1; k < way_.size(); ++k) length += (way_[k] - way_[k - 1]).norm();
-      in.way_next = way_[1];
+      for (std::size_t k = 1; k < way.size(); ++k) length += (way[k] - way[k - 1]).norm();
+      in.way_next = way[1];
       in.way_length = length;
     }
   }

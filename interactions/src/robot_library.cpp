@@ -144,12 +144,17 @@ double block_reach(RobotView& v) {
   return std::max(0.5, 3.0 * v.in().radius);
 }
 
-// The way the robot wants to go now: toward its intermediate objective, else along its way to
-// the goal round the obstacles it knows (the next point of that way), else straight at it.
-std::optional<Eigen::Vector2d> objective_of(RobotView& v) {
-  if (v.state().waypoint) return v.state().waypoint;
+// Toward the goal: the next point of the robot's way round the obstacles it knows, else the
+// goal itself.
+std::optional<Eigen::Vector2d> way_on(RobotView& v) {
   if (v.in().way_next) return v.in().way_next;
   return v.in().goal;
+}
+
+// The way the robot wants to go now: toward its intermediate objective, else its way on.
+std::optional<Eigen::Vector2d> objective_of(RobotView& v) {
+  if (v.state().waypoint) return v.state().waypoint;
+  return way_on(v);
 }
 
 // How far the goal is: along that way, else straight.
@@ -231,7 +236,7 @@ bool has_right_of_way(engine::World& w, AgentId self, AgentId other) {
 // Where the right-hand rule sends the robot: beside it, to the right of its way (then half
 // right, then back right), two radii and some over.
 std::optional<Eigen::Vector2d> sidestep_point(RobotView& v) {
-  const std::optional<Eigen::Vector2d> to = v.in().way_next ? v.in().way_next : v.in().goal;
+  const std::optional<Eigen::Vector2d> to = way_on(v);
   if (!to) return std::nullopt;
   const Eigen::Vector2d d = *to - v.position(RobotView::kSelf);
   constexpr double kQuarter = 0.5 * std::numbers::pi;

@@ -127,7 +127,6 @@ class Robot {
   std::optional<FlatnessNavigator> navigator_;   // flatness planner (not for followers)
   std::vector<NeighbourSection> sections_;       // neighbours' intuitive sections, as received
   std::vector<behaviours::Obstacle> obstacles_;  // detected with the last scan
-  std::vector<Eigen::Vector2d> way_;             // to the goal round them, for the strategy
   std::vector<double> masked_ranges_;            // the last scan without neighbours' returns
   std::vector<FlatnessNavigator::Notice> notices_;
   PlannerStats planner_stats_;
